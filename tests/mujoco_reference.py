@@ -92,9 +92,7 @@ def kinematics_rows(count: int = COUNT, seed: int = SEED) -> list[list[float]]:
     rows = []
     for q, qd in random_states(model, count, seed):
         k = site_kinematics(model, data, site, q, qd)
-        row = np.concatenate(
-            [q, qd, k["p"], k["R"].ravel(), k["Jv"].ravel(), k["Jw"].ravel(), k["Jdqd"]]
-        )
+        row = np.concatenate([q, qd, k["p"], k["R"].ravel(), k["Jv"].ravel(), k["Jw"].ravel(), k["Jdqd"]])
         rows.append([float(x) for x in row])
     return rows
 

@@ -37,19 +37,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         chain.tip_link(),
         chain.joints().len()
     );
-    println!("q (rad)     {:.4}", q.transpose());
-    println!(
-        "position    x {:.4}  y {:.4}  z {:.4} m",
-        p[0], p[1], p[2]
-    );
+    println!("q (rad)     {}", row(q.as_slice()));
+    println!("position    x {:.4}  y {:.4}  z {:.4} m", p[0], p[1], p[2]);
     println!(
         "RPY         alpha {:.4}  beta {:.4}  gamma {:.4} rad   (R = Rx Ry Rz)",
         p[3], p[4], p[5]
     );
-    println!("tool z axis {:.4} (base frame)", k.pose.rotation.matrix().column(2).transpose());
-    let manipulability = (k.jacobian_base * k.jacobian_base.transpose()).determinant().sqrt();
+    let z = k.pose.rotation.matrix().column(2);
+    println!("tool z axis {} (base frame)", row(z.as_slice()));
+    let manipulability = (k.jacobian_base * k.jacobian_base.transpose())
+        .determinant()
+        .sqrt();
     println!("manipulability sqrt(det(J0 J0^T)) = {manipulability:.5}");
-    println!("analytic Jacobian J = L R Jn (rows x y z alpha beta gamma):{j:.4}");
+    println!("analytic Jacobian J = L R Jn, p_dot = J q_dot:");
+    for (r, label) in ["x", "y", "z", "alpha", "beta", "gamma"].iter().enumerate() {
+        let values: Vec<f64> = j.row(r).iter().copied().collect();
+        println!("  {label:<6}{}", row(&values));
+    }
     println!("joint limits (rad):");
     for joint in chain.joints() {
         let l = joint.limits;
@@ -63,4 +67,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
     }
     Ok(())
+}
+
+fn row(values: &[f64]) -> String {
+    values.iter().map(|v| format!("{v:8.4}")).collect()
 }

@@ -91,11 +91,9 @@ impl fmt::Display for ChainError {
                 f,
                 "joint `{joint}`: limits are invalid (lower > upper, or a negative velocity or effort limit)"
             ),
-            Self::NameTooLong { name } => write!(
-                f,
-                "name `{name}…` is longer than {} bytes",
-                Name::CAPACITY
-            ),
+            Self::NameTooLong { name } => {
+                write!(f, "name `{name}…` is longer than {} bytes", Name::CAPACITY)
+            }
         }
     }
 }

@@ -102,6 +102,9 @@ mod tests {
     #[test]
     fn exact_capacity_fits() {
         let s = "a".repeat(Name::CAPACITY);
-        assert_eq!(Name::new(&s).map(|n| n.as_str().len()), Some(Name::CAPACITY));
+        assert_eq!(
+            Name::new(&s).map(|n| n.as_str().len()),
+            Some(Name::CAPACITY)
+        );
     }
 }

@@ -2,6 +2,8 @@
 //! random Sawyer states written by `tests/mujoco_reference.py` (MuJoCo's own
 //! URDF parser, `mj_jacSite`, `mj_jacDot`).
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 mod common;
 
 use asmc_core::Chain;
@@ -10,7 +12,10 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 
 const TOL: f64 = 1e-9;
 
-fn max_abs_diff<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>, b: &SMatrix<f64, R, C>) -> f64 {
+fn max_abs_diff<const R: usize, const C: usize>(
+    a: &SMatrix<f64, R, C>,
+    b: &SMatrix<f64, R, C>,
+) -> f64 {
     (a - b).abs().max()
 }
 
@@ -54,7 +59,10 @@ fn pose_jacobians_and_jdot_match_mujoco() {
             q.as_slice()
         );
     }
-    println!("worst [pos, R, J0, Jn, J̇q̇ (rel), pose()] over {} states: {worst:?}", rows.len());
+    println!(
+        "worst [pos, R, J0, Jn, J̇q̇ (rel), pose()] over {} states: {worst:?}",
+        rows.len()
+    );
 }
 
 /// Joint limits read from the URDF, and each joint's anchor and axis at
@@ -64,7 +72,9 @@ fn joint_limits_anchors_and_axes_match_mujoco() {
     let chain = sawyer();
     let (header, rows) = read_csv("sawyer_mujoco_joints.csv");
     assert_eq!(rows.len(), 7);
-    let k = chain.kinematics(&SVector::zeros(), &SVector::zeros()).unwrap();
+    let k = chain
+        .kinematics(&SVector::zeros(), &SVector::zeros())
+        .unwrap();
     let anchors = joint_origins_at_zero();
     for (i, row) in rows.iter().enumerate() {
         let joint = &chain.joints()[i];
@@ -73,9 +83,17 @@ fn joint_limits_anchors_and_axes_match_mujoco() {
         assert_eq!(joint.limits.upper, row[2].parse::<f64>().unwrap());
         let anchor = Vector3::from_column_slice(&columns(&header, row, "anchor_"));
         let axis = Vector3::from_column_slice(&columns(&header, row, "axis_"));
-        assert!((anchors[i] - anchor).norm() < TOL, "{}: anchor {anchors:?}", joint.name);
+        assert!(
+            (anchors[i] - anchor).norm() < TOL,
+            "{}: anchor {anchors:?}",
+            joint.name
+        );
         let z = k.jacobian_base.fixed_view::<3, 1>(3, i).into_owned();
-        assert!((z - axis).norm() < TOL, "{}: axis {z:?} vs {axis:?}", joint.name);
+        assert!(
+            (z - axis).norm() < TOL,
+            "{}: axis {z:?} vs {axis:?}",
+            joint.name
+        );
     }
 }
 
@@ -83,7 +101,8 @@ fn joint_limits_anchors_and_axes_match_mujoco() {
 /// (for a revolute joint the child frame's origin is on its axis).
 fn joint_origins_at_zero() -> Vec<Vector3<f64>> {
     fn origin<const N: usize>(link: &str) -> Vector3<f64> {
-        let c = Chain::<N>::from_urdf_file(common::SAWYER_URDF, "right_arm_base_link", link).unwrap();
+        let c =
+            Chain::<N>::from_urdf_file(common::SAWYER_URDF, "right_arm_base_link", link).unwrap();
         c.pose(&SVector::zeros()).unwrap().position
     }
     vec![

@@ -10,8 +10,8 @@ use crate::{ChainError, KinematicsError, Name};
 /// A serial kinematic chain of `N` moving joints between a base link and a
 /// tip link.
 ///
-/// Built once (from a URDF with [`Chain::from_urdf_str`] /
-/// [`Chain::from_urdf_file`] under the `std` feature, or from joints with
+/// Built once (from a URDF with `Chain::from_urdf_str` /
+/// `Chain::from_urdf_file` under the `std` feature, or from joints with
 /// [`Chain::new`]); after that every query works on the stack and allocates
 /// nothing. Fixed joints on the path are folded into the moving joints'
 /// origins and into [`Chain::tip_offset`].
@@ -22,7 +22,7 @@ use crate::{ChainError, KinematicsError, Name};
 /// use nalgebra::SVector;
 /// let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/sawyer.urdf");
 /// let chain = Chain::<7>::from_urdf_file(urdf, "right_arm_base_link", "tool_tip")?;
-/// let q = SVector::<f64, 7>::new(0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382);
+/// let q = SVector::<f64, 7>::from([0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382]);
 /// let k = chain.kinematics(&q, &SVector::zeros())?;
 /// // The tool points down at the paper's home posture q0.
 /// assert!(k.pose.rotation.matrix()[(2, 2)] < -0.99);

@@ -57,9 +57,15 @@ pub fn rpy_rate_matrix(alpha: f64, beta: f64) -> Matrix3<f64> {
     let (sa, ca) = (libm::sin(alpha), libm::cos(alpha));
     let (sb, cb) = (libm::sin(beta), libm::cos(beta));
     Matrix3::new(
-        1.0, 0.0, sb, //
-        0.0, ca, -sa * cb, //
-        0.0, sa, ca * cb,
+        1.0,
+        0.0,
+        sb, //
+        0.0,
+        ca,
+        -sa * cb, //
+        0.0,
+        sa,
+        ca * cb,
     )
 }
 
@@ -69,7 +75,8 @@ pub fn rpy_rate_matrix(alpha: f64, beta: f64) -> Matrix3<f64> {
 pub fn rpy_rate_matrix_inverse(alpha: f64, beta: f64) -> Result<Matrix3<f64>, KinematicsError> {
     let (sa, ca) = (libm::sin(alpha), libm::cos(alpha));
     let (sb, cb) = (libm::sin(beta), libm::cos(beta));
-    if !(libm::fabs(cb) >= RPY_SINGULARITY_COS) {
+    // Written so that a NaN angle is singular too.
+    if libm::fabs(cb) < RPY_SINGULARITY_COS || cb.is_nan() {
         return Err(KinematicsError::RpySingular { cos_beta: cb });
     }
     let tb = sb / cb;

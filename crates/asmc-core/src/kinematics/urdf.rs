@@ -48,7 +48,8 @@ impl<const N: usize> Chain<N> {
     /// ));
     /// ```
     pub fn from_urdf_str(urdf: &str, base: &str, tip: &str) -> Result<Self, ChainError> {
-        let robot = urdf_rs::read_from_string(urdf).map_err(|e| ChainError::Parse(e.to_string()))?;
+        let robot =
+            urdf_rs::read_from_string(urdf).map_err(|e| ChainError::Parse(e.to_string()))?;
         Self::from_urdf_robot(&robot, base, tip)
     }
 

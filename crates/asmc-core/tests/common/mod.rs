@@ -19,7 +19,9 @@ pub fn sawyer() -> Chain<7> {
 pub fn read_csv(name: &str) -> (Vec<String>, Vec<Vec<String>>) {
     let path = format!("{FIXTURES}/{name}");
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let mut lines = text.lines().map(|l| l.split(',').map(str::to_owned).collect::<Vec<_>>());
+    let mut lines = text
+        .lines()
+        .map(|l| l.split(',').map(str::to_owned).collect::<Vec<_>>());
     let header = lines.next().expect("header");
     (header, lines.collect())
 }
