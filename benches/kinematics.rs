@@ -1,15 +1,14 @@
 //! Kinematics per tick on the Sawyer: pose only, and everything the
 //! controllers need (pose, J₀, Jn, J̇q̇, analytic J).
 
+#![allow(clippy::expect_used, clippy::unwrap_used, clippy::panic)] // a bench may stop on bad set-up
+
 use asmc_benches::{random_vectors, sawyer};
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
 fn kinematics(c: &mut Criterion) {
-    let Ok(chain) = sawyer() else {
-        eprintln!("cannot load the Sawyer URDF");
-        return;
-    };
+    let chain = sawyer().expect("the Sawyer URDF");
     let qs = random_vectors(256, 2.5, 1);
     let qds = random_vectors(256, 1.0, 2);
     let mut g = c.benchmark_group("kinematics");

@@ -29,3 +29,51 @@ pub fn random_vectors(count: usize, scale: f64, seed: u64) -> Vec<SVector<f64, 7
         .map(|_| SVector::from_fn(|_, _| scale * (2.0 * next() - 1.0)))
         .collect()
 }
+
+/// A Sawyer-sized 3-level problem as one tick of the paper builds it:
+/// level 1 the rows z, α, β (and, when active, x, y) of `K Jn` (eq. 34),
+/// level 2 the analytic Jacobian `J` (eq. 37), level 3 `A = I` (eq. 38).
+pub struct TickProblem {
+    /// `A₁`, 5 × 7 (rows z, α, β, x, y).
+    pub a1: nalgebra::SMatrix<f64, 5, 7>,
+    /// `b₁`.
+    pub b1: nalgebra::SVector<f64, 5>,
+    /// Active rows of level 1 (the inequalities switch).
+    pub mask1: asmc_core::RowMask,
+    /// `A₂ = J`, 6 × 7.
+    pub a2: nalgebra::SMatrix<f64, 6, 7>,
+    /// `b₂`.
+    pub b2: nalgebra::SVector<f64, 6>,
+    /// `b₃`.
+    pub b3: nalgebra::SVector<f64, 7>,
+}
+
+/// `count` tick problems at random postures around the paper's q0, with
+/// 0, 1 or 2 inequality rows active; fixed seed.
+pub fn tick_problems(chain: &Chain<7>, count: usize) -> Vec<TickProblem> {
+    let q0 = SVector::<f64, 7>::from([0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382]);
+    let dq = random_vectors(count, 0.3, 11);
+    let bs = random_vectors(3 * count, 1.0, 12);
+    (0..count)
+        .filter_map(|i| {
+            let k = chain.kinematics(&(q0 + dq[i]), &SVector::zeros()).ok()?;
+            let j = k.analytic_jacobian().ok()?;
+            let mut a1 = nalgebra::SMatrix::<f64, 5, 7>::zeros();
+            for (row, src) in [2usize, 3, 4, 0, 1].iter().enumerate() {
+                a1.row_mut(row)
+                    .copy_from(&(k.jacobian_tool.row(*src) * -0.15));
+            }
+            let mask1 = asmc_core::RowMask::ALL
+                .with(3, i % 3 >= 1)
+                .with(4, i % 3 == 2);
+            Some(TickProblem {
+                a1,
+                b1: bs[3 * i].fixed_rows::<5>(0).into_owned(),
+                mask1,
+                a2: j,
+                b2: bs[3 * i + 1].fixed_rows::<6>(0).into_owned(),
+                b3: bs[3 * i + 2],
+            })
+        })
+        .collect()
+}

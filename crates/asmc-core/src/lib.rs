@@ -15,6 +15,8 @@
 //! are the paper's.
 //!
 //! - [`kinematics`]: [`Chain`], tool pose, Jacobians, `J̇ q̇` (eqs. 1–4).
+//! - [`hierarchy`]: the task-priority solver [`Hierarchy`] and the
+//!   pseudoinverse (eqs. 6–8).
 //!
 //! # Conventions
 //!
@@ -58,9 +60,11 @@
 extern crate std;
 
 mod error;
+pub mod hierarchy;
 pub mod kinematics;
 mod name;
 
 pub use error::{ChainError, KinematicsError};
+pub use hierarchy::{Hierarchy, HierarchyError, RowMask};
 pub use kinematics::{Chain, Kinematics, Pose};
 pub use name::Name;

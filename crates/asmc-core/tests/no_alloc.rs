@@ -1,12 +1,14 @@
-//! Per-tick kinematics allocates nothing once the chain is built, proven with
+//! Per-tick kinematics and the hierarchy allocate nothing once the chain is built, proven with
 //! a counting global allocator.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod common;
 
+use asmc_core::hierarchy::{DEFAULT_TOLERANCE, Hierarchy, RowMask, pseudo_inverse};
 use common::counting_alloc::{CountingAlloc, allocations_in};
-use nalgebra::SVector;
+use common::random::Rng;
+use nalgebra::{SMatrix, SVector};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -49,4 +51,34 @@ fn pose_and_jacobians_do_not_allocate() {
     let (n, r) = allocations_in(|| chain.kinematics(&bad, &qd));
     assert_eq!(n, 0, "an error allocated");
     assert!(r.is_err());
+}
+
+#[test]
+fn hierarchy_and_pseudo_inverse_do_not_allocate() {
+    let mut g = Rng::new(11);
+    let mut h = Hierarchy::<7>::new(DEFAULT_TOLERANCE).unwrap();
+    let a1: SMatrix<f64, 5, 7> = g.matrix();
+    let a2: SMatrix<f64, 6, 7> = g.matrix();
+    let deficient: SMatrix<f64, 6, 7> = g.matrix_of_rank(3);
+    let (b1, b2, b3) = (g.vector::<5>(), g.vector::<6>(), g.vector::<7>());
+    for (a2, mask) in [(a2, RowMask::ALL), (deficient, RowMask::ALL.with(4, false))] {
+        let (n, _) = allocations_in(|| {
+            h.reset();
+            let l1 = h.add_task(&a1, &b1, mask).unwrap();
+            let l2 = h.add_task(&a2, &b2, RowMask::ALL).unwrap();
+            let l3 = h.add_identity_task(&b3).unwrap();
+            (
+                l1.rank,
+                l2.rank,
+                l3.rank,
+                h.solution(),
+                h.null_space_projector(),
+            )
+        });
+        assert_eq!(n, 0, "a hierarchy solve allocated");
+        // Both paths of the decomposition (QR fast path and Jacobi SVD).
+        let (n, p) = allocations_in(|| pseudo_inverse(&a2, DEFAULT_TOLERANCE));
+        assert_eq!(n, 0, "pseudo_inverse allocated");
+        assert!(p.is_ok());
+    }
 }

@@ -1,0 +1,386 @@
+//! Task-priority resolution, eqs. (6)–(8), and the Moore–Penrose
+//! pseudoinverse it rests on.
+//!
+//! Tasks `Aᵢ q̈ = bᵢ`, level 1 first, are resolved by
+//!
+//! ```text
+//! q̈ᵢ = q̈ᵢ₋₁ + (Aᵢ Nᵢ₋₁)† (bᵢ − Aᵢ q̈ᵢ₋₁)                      (7)
+//! Nᵢ = Nᵢ₋₁ (I − (Aᵢ Nᵢ₋₁)† (Aᵢ Nᵢ₋₁)),   q̈₀ = 0, N₀ = I       (8)
+//! ```
+//!
+//! [`Hierarchy`] computes exactly this, but through an orthonormal basis `Z`
+//! of the common null space (`Nᵢ = Z Zᵀ`), so each level decomposes only the
+//! small matrix `Aᵢ Z` and level 3 of the paper (`A₃ = I`) needs no
+//! decomposition at all (`N₂† = N₂`). Its answers are tested against
+//! [`reference`], a literal implementation of (7)–(8).
+//!
+//! **Tolerance.** Singular values `≤ τ` count as zero, with `τ` *absolute*
+//! (in the units of the task matrices), never relative to the largest
+//! singular value: `N₂` may be pure round-off, and a relative tolerance would
+//! keep its noise. [`DEFAULT_TOLERANCE`] suits matrices with entries of order
+//! 0.01–10, such as the paper's `A₁ = K H Jn` and `A₂ = J`.
+
+mod decomposition;
+#[cfg(feature = "std")]
+pub mod reference;
+
+use core::fmt;
+
+use nalgebra::{SMatrix, SVector};
+
+use decomposition::split;
+
+/// Default absolute tolerance on singular values.
+pub const DEFAULT_TOLERANCE: f64 = 1e-9;
+
+/// Why a pseudoinverse or a level of the hierarchy could not be computed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum HierarchyError {
+    /// The tolerance is not a finite number `> 0`.
+    InvalidTolerance {
+        /// The rejected value.
+        tolerance: f64,
+    },
+    /// An element of an input is NaN or infinite.
+    NonFinite {
+        /// Level (1-based) whose input is bad; 0 for [`pseudo_inverse`].
+        level: usize,
+        /// `"A"` or `"b"`.
+        argument: &'static str,
+        /// Row of the first bad element.
+        row: usize,
+    },
+    /// The result overflowed (inputs of extreme magnitude).
+    Overflow {
+        /// Level (1-based); 0 for [`pseudo_inverse`].
+        level: usize,
+    },
+}
+
+impl fmt::Display for HierarchyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::InvalidTolerance { tolerance } => {
+                write!(f, "tolerance must be finite and > 0, not {tolerance}")
+            }
+            Self::NonFinite {
+                level,
+                argument,
+                row,
+            } => write!(
+                f,
+                "level {level}: `{argument}` has a NaN or infinite element in row {row}"
+            ),
+            Self::Overflow { level } => write!(f, "level {level}: the solution overflowed"),
+        }
+    }
+}
+
+impl core::error::Error for HierarchyError {}
+
+/// Which rows of a task take part in a tick; the others count as all-zero
+/// rows (`Aᵢ` row and `bᵢ` element zero), as the inactive inequality rows of
+/// eq. (14). Up to 64 rows.
+///
+/// ```
+/// use asmc_core::hierarchy::RowMask;
+/// let mask = RowMask::ALL.with(3, false);
+/// assert!(mask.contains(2) && !mask.contains(3));
+/// assert_eq!(RowMask::from_bools(&[true, false, true]).count(3), 2);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RowMask(u64);
+
+impl RowMask {
+    /// Every row active.
+    pub const ALL: Self = Self(u64::MAX);
+    /// No row active.
+    pub const NONE: Self = Self(0);
+
+    /// Rows `i` with `active[i]` true.
+    pub fn from_bools(active: &[bool]) -> Self {
+        let mut bits = 0u64;
+        for (i, &a) in active.iter().enumerate().take(64) {
+            bits |= u64::from(a) << i;
+        }
+        Self(bits)
+    }
+
+    /// This mask with row `row` switched on or off (rows ≥ 64 are ignored).
+    #[must_use]
+    pub fn with(self, row: usize, active: bool) -> Self {
+        if row >= 64 {
+            return self;
+        }
+        let bit = 1u64 << row;
+        Self(if active { self.0 | bit } else { self.0 & !bit })
+    }
+
+    /// Whether row `row` is active.
+    pub fn contains(self, row: usize) -> bool {
+        row < 64 && self.0 & (1u64 << row) != 0
+    }
+
+    /// Active rows among the first `rows`.
+    pub fn count(self, rows: usize) -> usize {
+        (0..rows).filter(|&i| self.contains(i)).count()
+    }
+}
+
+/// A pseudoinverse and the rank it found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PseudoInverse<const R: usize, const C: usize> {
+    /// `A†`, `C × R`.
+    pub matrix: SMatrix<f64, C, R>,
+    /// Number of singular values above the tolerance.
+    pub rank: usize,
+}
+
+/// Moore–Penrose pseudoinverse of `a` with singular values `≤ tolerance`
+/// (absolute) set to zero; any fixed size, meant for up to 7 × 7. No heap
+/// allocation; zero, rank-deficient and badly scaled matrices are fine.
+///
+/// ```
+/// use asmc_core::hierarchy::{pseudo_inverse, DEFAULT_TOLERANCE};
+/// use nalgebra::Matrix2x3;
+/// let a = Matrix2x3::new(1.0, 2.0, 3.0,
+///                        2.0, 4.0, 6.0); // rank 1
+/// let p = pseudo_inverse(&a, DEFAULT_TOLERANCE).unwrap();
+/// assert_eq!(p.rank, 1);
+/// assert!((a * p.matrix * a - a).norm() < 1e-12);
+/// ```
+pub fn pseudo_inverse<const R: usize, const C: usize>(
+    a: &SMatrix<f64, R, C>,
+    tolerance: f64,
+) -> Result<PseudoInverse<R, C>, HierarchyError> {
+    check_tolerance(tolerance)?;
+    check_matrix(a, 0)?;
+    let s = split(a, R, C, tolerance);
+    if !s.pinv.iter().all(|v| v.is_finite()) {
+        return Err(HierarchyError::Overflow { level: 0 });
+    }
+    Ok(PseudoInverse {
+        matrix: s.pinv,
+        rank: s.rank,
+    })
+}
+
+/// What one level of the hierarchy did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Level<const M: usize, const N: usize> {
+    /// This level's term of (7): `q̈ᵢ − q̈ᵢ₋₁`.
+    pub contribution: SVector<f64, N>,
+    /// `Aᵢ q̈ᵢ − bᵢ` on the active rows (0 on masked rows). Lower levels act
+    /// in the null space of this one, so it is also the final residual.
+    pub residual: SVector<f64, M>,
+    /// `rank(Aᵢ Nᵢ₋₁)`: directions this level used.
+    pub rank: usize,
+    /// Smallest singular value of `Aᵢ Nᵢ₋₁` above the tolerance, or a lower
+    /// bound of it (exact when the matrix was rank deficient); 0 at rank 0.
+    pub sigma_min: f64,
+}
+
+/// The task-priority solver of eqs. (6)–(8) for `N` joints, allocation-free.
+///
+/// Call [`Hierarchy::reset`], then one `add_*` per level from the highest
+/// priority down; [`Hierarchy::solution`] is `q̈c`. Tasks may have any
+/// number of rows, and rows can be masked out tick by tick.
+///
+/// ```
+/// use asmc_core::hierarchy::{Hierarchy, RowMask, DEFAULT_TOLERANCE};
+/// use nalgebra::{SMatrix, SVector};
+/// let mut h = Hierarchy::<3>::new(DEFAULT_TOLERANCE).unwrap();
+/// // Level 1: q̈₀ + q̈₁ = 1.  Level 2: q̈ = (2, 0, 0), as far as level 1 allows.
+/// let a1 = SMatrix::<f64, 1, 3>::new(1.0, 1.0, 0.0);
+/// let l1 = h.add_task(&a1, &SVector::from([1.0]), RowMask::ALL).unwrap();
+/// let l2 = h.add_identity_task(&SVector::from([2.0, 0.0, 0.0])).unwrap();
+/// let q = h.solution();
+/// assert!((q[0] + q[1] - 1.0).abs() < 1e-12);  // level 1 holds exactly
+/// assert!((q - SVector::from([1.5, -0.5, 0.0])).norm() < 1e-12);
+/// assert_eq!((l1.rank, l2.rank), (1, 2));
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Hierarchy<const N: usize> {
+    tolerance: f64,
+    qdd: SVector<f64, N>,
+    /// Orthonormal basis of the common null space in its first `free`
+    /// columns (identity while `levels == 0`).
+    basis: SMatrix<f64, N, N>,
+    free: usize,
+    levels: usize,
+}
+
+impl<const N: usize> Hierarchy<N> {
+    /// A solver with the given absolute tolerance on singular values.
+    pub fn new(tolerance: f64) -> Result<Self, HierarchyError> {
+        check_tolerance(tolerance)?;
+        Ok(Self {
+            tolerance,
+            qdd: SVector::zeros(),
+            basis: SMatrix::identity(),
+            free: N,
+            levels: 0,
+        })
+    }
+
+    /// The tolerance on singular values.
+    pub fn tolerance(&self) -> f64 {
+        self.tolerance
+    }
+
+    /// Start a new solve: `q̈₀ = 0`, `N₀ = I`.
+    pub fn reset(&mut self) {
+        self.qdd = SVector::zeros();
+        self.basis = SMatrix::identity();
+        self.free = N;
+        self.levels = 0;
+    }
+
+    /// `q̈` after the levels added so far.
+    pub fn solution(&self) -> SVector<f64, N> {
+        self.qdd
+    }
+
+    /// Dimension of the common null space left for lower levels.
+    pub fn null_space_dim(&self) -> usize {
+        self.free
+    }
+
+    /// The projector `Nᵢ` of eq. (8) after the levels added so far.
+    pub fn null_space_projector(&self) -> SMatrix<f64, N, N> {
+        let z = self.basis.columns(0, self.free);
+        z * z.transpose()
+    }
+
+    /// Add the next level, `A q̈ = b` on the rows in `rows`, by eqs. (7)–(8).
+    pub fn add_task<const M: usize>(
+        &mut self,
+        a: &SMatrix<f64, M, N>,
+        b: &SVector<f64, M>,
+        rows: RowMask,
+    ) -> Result<Level<M, N>, HierarchyError> {
+        let level = self.levels + 1;
+        check_matrix(a, level)?;
+        if let Some(row) = b.iter().position(|v| !v.is_finite()) {
+            return Err(HierarchyError::NonFinite {
+                level,
+                argument: "b",
+                row,
+            });
+        }
+        // Active rows, packed: B = A Z (m × free) and the target b − A q̈.
+        let mut m = 0;
+        let mut bz = SMatrix::<f64, M, N>::zeros();
+        let mut target = SVector::<f64, M>::zeros();
+        let r = self.free;
+        for i in (0..M).filter(|&i| rows.contains(i)) {
+            let row = a.row(i);
+            target[m] = b[i] - (row * self.qdd)[0];
+            for c in 0..r {
+                bz[(m, c)] = (row * self.basis.column(c))[0];
+            }
+            m += 1;
+        }
+        let s = split(&bz, m, r, self.tolerance);
+
+        // q̈ += Z (A Z)† (b − A q̈),  Z ← Z null(A Z).
+        let mut y = SVector::<f64, N>::zeros();
+        for i in 0..r {
+            for j in 0..m {
+                y[i] += s.pinv[(i, j)] * target[j];
+            }
+        }
+        let mut contribution = SVector::<f64, N>::zeros();
+        for c in 0..r {
+            contribution += self.basis.column(c) * y[c];
+        }
+        let mut basis = SMatrix::<f64, N, N>::zeros();
+        for c in 0..s.null_dim {
+            for l in 0..r {
+                let w = s.null[(l, c)];
+                for i in 0..N {
+                    basis[(i, c)] += self.basis[(i, l)] * w;
+                }
+            }
+        }
+        self.finish(level, contribution, basis, s.null_dim)?;
+
+        let mut residual = SVector::<f64, M>::zeros();
+        for i in (0..M).filter(|&i| rows.contains(i)) {
+            residual[i] = (a.row(i) * self.qdd)[0] - b[i];
+        }
+        Ok(Level {
+            contribution,
+            residual,
+            rank: s.rank,
+            sigma_min: s.sigma_min,
+        })
+    }
+
+    /// Add the next level with `A = I`, `q̈ = b` (the paper's level 3, eq.
+    /// (38)): since `Nᵢ₋₁† = Nᵢ₋₁` it is just the projection
+    /// `q̈ += Nᵢ₋₁ (b − q̈)`, and it uses up the whole null space.
+    pub fn add_identity_task(
+        &mut self,
+        b: &SVector<f64, N>,
+    ) -> Result<Level<N, N>, HierarchyError> {
+        let level = self.levels + 1;
+        if let Some(row) = b.iter().position(|v| !v.is_finite()) {
+            return Err(HierarchyError::NonFinite {
+                level,
+                argument: "b",
+                row,
+            });
+        }
+        let r = self.free;
+        let z = self.basis.columns(0, r);
+        let contribution = z * (z.transpose() * (b - self.qdd));
+        self.finish(level, contribution, SMatrix::zeros(), 0)?;
+        Ok(Level {
+            contribution,
+            residual: self.qdd - b,
+            rank: r,
+            sigma_min: if r > 0 { 1.0 } else { 0.0 },
+        })
+    }
+
+    fn finish(
+        &mut self,
+        level: usize,
+        contribution: SVector<f64, N>,
+        basis: SMatrix<f64, N, N>,
+        free: usize,
+    ) -> Result<(), HierarchyError> {
+        let qdd = self.qdd + contribution;
+        if !qdd.iter().all(|v| v.is_finite()) {
+            return Err(HierarchyError::Overflow { level });
+        }
+        self.qdd = qdd;
+        self.basis = basis;
+        self.free = free;
+        self.levels = level;
+        Ok(())
+    }
+}
+
+fn check_tolerance(tolerance: f64) -> Result<(), HierarchyError> {
+    if tolerance.is_finite() && tolerance > 0.0 {
+        Ok(())
+    } else {
+        Err(HierarchyError::InvalidTolerance { tolerance })
+    }
+}
+
+fn check_matrix<const R: usize, const C: usize>(
+    a: &SMatrix<f64, R, C>,
+    level: usize,
+) -> Result<(), HierarchyError> {
+    match (0..R).find(|&i| a.row(i).iter().any(|v| !v.is_finite())) {
+        Some(row) => Err(HierarchyError::NonFinite {
+            level,
+            argument: "A",
+            row,
+        }),
+        None => Ok(()),
+    }
+}
