@@ -195,9 +195,21 @@ fn close(fast: &[f64], oracle: &[f64], scale: f64) -> bool {
     d <= 1e-9 * scale
 }
 
-fn check_against_oracle(p: &Problem) {
+/// Largest condition number of a well-posed comparison. Beyond it the
+/// least-squares solutions are themselves sensitive to round-off in `Nᵢ`
+/// (`δq̈/q̈ ≈ κ² ε`, 1e-8 seen at κ = 4e4 between two correct solvers), so the
+/// 1e-9 agreement is not meaningful; such problems are still held to the
+/// priority and projector properties below.
+const MAX_CONDITION: f64 = 1e3;
+
+/// Compares with the oracle; `false` if the problem is too ill-conditioned
+/// for a 1e-9 comparison.
+fn check_against_oracle(p: &Problem) -> bool {
     let f = fast(p);
     let o = oracle(p);
+    if o.conditions.iter().any(|&c| c > MAX_CONDITION) {
+        return false;
+    }
     let scale = o.qdd.norm().max(1.0);
     assert_eq!(f.ranks, o.ranks, "ranks differ for {p:?}");
     assert!(
@@ -235,6 +247,7 @@ fn check_against_oracle(p: &Problem) {
             i + 1
         );
     }
+    true
 }
 
 /// The families compared with the oracle. Family 4 (rows scaled over six
@@ -247,13 +260,26 @@ fn check_against_oracle(p: &Problem) {
 const ORACLE_FAMILIES: [u8; 5] = [0, 1, 2, 3, 5];
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(12_000))]
+    #![proptest_config(ProptestConfig { cases: 12_000, max_global_rejects: 2_000, ..ProptestConfig::default() })]
 
-    /// 12 000 random problems, about 2400 per family.
+    /// 12 000 random problems compared, about 2400 per family (ill-conditioned
+    /// draws are replaced by new ones; there are about 1 in 100).
     #[test]
     fn fast_matches_oracle(seed in any::<u64>()) {
-        check_against_oracle(&problem(seed, ORACLE_FAMILIES[(seed % 5) as usize]));
+        let compared = check_against_oracle(&problem(seed, ORACLE_FAMILIES[(seed % 5) as usize]));
+        prop_assume!(compared, "ill-conditioned");
     }
+}
+
+/// How many draws the condition bound turns away (it must stay a small
+/// minority, or the comparison above would test little).
+#[test]
+fn few_problems_are_too_ill_conditioned_to_compare() {
+    let rejected = (0..2000u64)
+        .filter(|&seed| !check_against_oracle(&problem(seed, ORACLE_FAMILIES[(seed % 5) as usize])))
+        .count();
+    println!("{rejected} of 2000 problems have a condition number above {MAX_CONDITION}");
+    assert!(rejected < 100, "{rejected} of 2000 rejected");
 }
 
 proptest! {
@@ -330,12 +356,15 @@ fn penrose<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) {
         ((x * a).transpose() - x * a).norm() < 1e-10 * s,
         "A† A not symmetric"
     );
-    let (o, rank) = reference::pinv(&DMatrix::from_column_slice(R, C, a.as_slice()), TOL).unwrap();
-    assert_eq!(p.rank, rank);
-    let d = (DMatrix::from_column_slice(C, R, x.as_slice()) - &o).norm();
+    let o = reference::pinv(&DMatrix::from_column_slice(R, C, a.as_slice()), TOL).unwrap();
+    assert_eq!(p.rank, o.rank);
+    // A† itself is sensitive to round-off in proportion to κ.
+    let d = (DMatrix::from_column_slice(C, R, x.as_slice()) - &o.matrix).norm();
+    let bound = 1e-9 * o.condition.max(1.0) * o.matrix.norm().max(1.0);
     assert!(
-        d <= 1e-9 * o.norm().max(1.0),
-        "pinv differs from the oracle's by {d:e}"
+        d <= bound,
+        "pinv differs from the oracle's by {d:e} (κ = {})",
+        o.condition
     );
 }
 

@@ -28,7 +28,7 @@ use core::fmt;
 
 use nalgebra::{SMatrix, SVector};
 
-use decomposition::split;
+use decomposition::Factor;
 
 /// Default absolute tolerance on singular values.
 pub const DEFAULT_TOLERANCE: f64 = 1e-9;
@@ -155,13 +155,19 @@ pub fn pseudo_inverse<const R: usize, const C: usize>(
 ) -> Result<PseudoInverse<R, C>, HierarchyError> {
     check_tolerance(tolerance)?;
     check_matrix(a, 0)?;
-    let s = split(a, R, C, tolerance);
-    if !s.pinv.iter().all(|v| v.is_finite()) {
+    let s = Factor::<R, C>::new(&a.transpose(), R, C, tolerance);
+    let mut matrix = SMatrix::<f64, C, R>::zeros();
+    for j in 0..R {
+        let mut e = SVector::<f64, R>::zeros();
+        e[j] = 1.0;
+        matrix.set_column(j, &s.solve(&e));
+    }
+    if !matrix.iter().all(|v| v.is_finite()) {
         return Err(HierarchyError::Overflow { level: 0 });
     }
     Ok(PseudoInverse {
-        matrix: s.pinv,
-        rank: s.rank,
+        matrix,
+        rank: s.rank(),
     })
 }
 
@@ -206,6 +212,8 @@ pub struct Hierarchy<const N: usize> {
     /// Orthonormal basis of the common null space in its first `free`
     /// columns (identity while `levels == 0`).
     basis: SMatrix<f64, N, N>,
+    /// `basis` is exactly `I` (no level has used a direction yet).
+    identity: bool,
     free: usize,
     levels: usize,
 }
@@ -218,6 +226,7 @@ impl<const N: usize> Hierarchy<N> {
             tolerance,
             qdd: SVector::zeros(),
             basis: SMatrix::identity(),
+            identity: true,
             free: N,
             levels: 0,
         })
@@ -232,6 +241,7 @@ impl<const N: usize> Hierarchy<N> {
     pub fn reset(&mut self) {
         self.qdd = SVector::zeros();
         self.basis = SMatrix::identity();
+        self.identity = true;
         self.free = N;
         self.levels = 0;
     }
@@ -268,42 +278,44 @@ impl<const N: usize> Hierarchy<N> {
                 row,
             });
         }
-        // Active rows, packed: B = A Z (m × free) and the target b − A q̈.
-        let mut m = 0;
-        let mut bz = SMatrix::<f64, M, N>::zeros();
-        let mut target = SVector::<f64, M>::zeros();
+        // Bᵀ = Zᵀ Aᵀ on the active rows (packed into its first m columns),
+        // and the target b − A q̈ on the same rows.
         let r = self.free;
+        let mut bt = SMatrix::<f64, N, M>::zeros();
+        let mut t = SVector::<f64, M>::zeros();
+        let mut m = 0;
         for i in (0..M).filter(|&i| rows.contains(i)) {
-            let row = a.row(i);
-            target[m] = b[i] - (row * self.qdd)[0];
-            for c in 0..r {
-                bz[(m, c)] = (row * self.basis.column(c))[0];
+            let row: SVector<f64, N> = a.row(i).transpose();
+            t[m] = b[i] - row.dot(&self.qdd);
+            if self.identity {
+                bt.set_column(m, &row);
+            } else {
+                for c in 0..r {
+                    bt[(c, m)] = self.basis.column(c).dot(&row);
+                }
             }
             m += 1;
         }
-        let s = split(&bz, m, r, self.tolerance);
-
-        // q̈ += Z (A Z)† (b − A q̈),  Z ← Z null(A Z).
-        let mut y = SVector::<f64, N>::zeros();
-        for i in 0..r {
-            for j in 0..m {
-                y[i] += s.pinv[(i, j)] * target[j];
-            }
-        }
-        let mut contribution = SVector::<f64, N>::zeros();
-        for c in 0..r {
-            contribution += self.basis.column(c) * y[c];
-        }
-        let mut basis = SMatrix::<f64, N, N>::zeros();
-        for c in 0..s.null_dim {
-            for l in 0..r {
-                let w = s.null[(l, c)];
-                for i in 0..N {
-                    basis[(i, c)] += self.basis[(i, l)] * w;
-                }
-            }
-        }
-        self.finish(level, contribution, basis, s.null_dim)?;
+        let (contribution, rank, sigma_min) = if m == 0 || r == 0 {
+            self.levels = level;
+            (SVector::zeros(), 0, 0.0)
+        } else {
+            // q̈ += Z (A Z)† (b − A q̈),  Z ← Z null(A Z).
+            let f = Factor::<M, N>::new(&bt, m, r, self.tolerance);
+            let y = f.solve(&t);
+            let mut null = SMatrix::<f64, N, N>::zeros();
+            let null_dim = f.null_space(&mut null);
+            // Columns of Z beyond `free`, entries of y beyond `free` and
+            // columns of null beyond `null_dim` are all zero, so full-size
+            // products are exact.
+            let (contribution, basis) = if self.identity {
+                (y, null)
+            } else {
+                (self.basis * y, self.basis * null)
+            };
+            self.finish(level, contribution, basis, null_dim)?;
+            (contribution, f.rank(), f.sigma_min())
+        };
 
         let mut residual = SVector::<f64, M>::zeros();
         for i in (0..M).filter(|&i| rows.contains(i)) {
@@ -312,8 +324,8 @@ impl<const N: usize> Hierarchy<N> {
         Ok(Level {
             contribution,
             residual,
-            rank: s.rank,
-            sigma_min: s.sigma_min,
+            rank,
+            sigma_min,
         })
     }
 
@@ -357,6 +369,7 @@ impl<const N: usize> Hierarchy<N> {
         }
         self.qdd = qdd;
         self.basis = basis;
+        self.identity = false;
         self.free = free;
         self.levels = level;
         Ok(())
@@ -375,7 +388,13 @@ fn check_matrix<const R: usize, const C: usize>(
     a: &SMatrix<f64, R, C>,
     level: usize,
 ) -> Result<(), HierarchyError> {
-    match (0..R).find(|&i| a.row(i).iter().any(|v| !v.is_finite())) {
+    // Column-major: element k is in row k mod R; report the first bad row.
+    let bad = a
+        .as_slice()
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| !v.is_finite());
+    match bad.map(|(k, _)| k % R).min() {
         Some(row) => Err(HierarchyError::NonFinite {
             level,
             argument: "A",

@@ -21,6 +21,17 @@ pub struct Task {
     pub active: Vec<bool>,
 }
 
+/// A pseudoinverse from [`pinv`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pinv {
+    /// `A†`.
+    pub matrix: DMatrix<f64>,
+    /// Singular values above the tolerance.
+    pub rank: usize,
+    /// `σ_max / σ_min` over the singular values kept (1 at rank 0).
+    pub condition: f64,
+}
+
 /// The oracle's answer, level by level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Solution {
@@ -30,6 +41,8 @@ pub struct Solution {
     pub contributions: Vec<DVector<f64>>,
     /// `rank(Aᵢ Nᵢ₋₁)` for each level.
     pub ranks: Vec<usize>,
+    /// Condition number of the part of `Aᵢ Nᵢ₋₁` that was inverted.
+    pub conditions: Vec<f64>,
     /// `Aᵢ q̈ − bᵢ` with the final `q̈` (masked rows zero).
     pub residuals: Vec<DVector<f64>>,
     /// `Nᵢ` after each level.
@@ -48,7 +61,7 @@ pub struct Solution {
 /// precision it returned factors with `‖A − U S Vᵀ‖` up to `‖A‖` for 8 of
 /// 3000 random rank-deficient 6 × 7 matrices (and for their transposes).
 /// `None` if the eigen-solver did not converge.
-pub fn pinv(a: &DMatrix<f64>, tol: f64) -> Option<(DMatrix<f64>, usize)> {
+pub fn pinv(a: &DMatrix<f64>, tol: f64) -> Option<Pinv> {
     let (m, n) = a.shape();
     let mut h = DMatrix::zeros(m + n, m + n);
     h.view_mut((0, m), (m, n)).copy_from(a);
@@ -56,14 +69,21 @@ pub fn pinv(a: &DMatrix<f64>, tol: f64) -> Option<(DMatrix<f64>, usize)> {
     let eigen = SymmetricEigen::try_new(h, 1e-17, 100_000)?;
     let mut p = DMatrix::zeros(n, m);
     let mut rank = 0;
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for (i, &lambda) in eigen.eigenvalues.iter().enumerate() {
         if lambda > tol {
             let e = eigen.eigenvectors.column(i);
             p += e.rows(m, n) * e.rows(0, m).transpose() * (2.0 / lambda);
             rank += 1;
+            (lo, hi) = (lo.min(lambda), hi.max(lambda));
         }
     }
-    Some((p, rank))
+    let condition = if rank > 0 { hi / lo } else { 1.0 };
+    Some(Pinv {
+        matrix: p,
+        rank,
+        condition,
+    })
 }
 
 /// Eqs. (7)–(8) for `tasks` (highest priority first) on `n` joints.
@@ -74,18 +94,20 @@ pub fn solve(tasks: &[Task], n: usize, tol: f64) -> Option<Solution> {
         qdd: qdd.clone(),
         contributions: Vec::new(),
         ranks: Vec::new(),
+        conditions: Vec::new(),
         residuals: Vec::new(),
         projectors: Vec::new(),
     };
     let masked: Vec<(DMatrix<f64>, DVector<f64>)> = tasks.iter().map(zero_inactive).collect();
     for (a, b) in &masked {
         let an = a * &proj;
-        let (an_pinv, rank) = pinv(&an, tol)?;
-        let step = &an_pinv * (b - a * &qdd); // (7)
+        let p = pinv(&an, tol)?;
+        let step = &p.matrix * (b - a * &qdd); // (7)
         qdd += &step;
-        proj = &proj * (DMatrix::identity(n, n) - &an_pinv * &an); // (8)
+        proj = &proj * (DMatrix::identity(n, n) - &p.matrix * &an); // (8)
         out.contributions.push(step);
-        out.ranks.push(rank);
+        out.ranks.push(p.rank);
+        out.conditions.push(p.condition);
         out.projectors.push(proj.clone());
     }
     out.residuals = masked.iter().map(|(a, b)| a * &qdd - b).collect();
