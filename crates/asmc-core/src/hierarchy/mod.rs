@@ -154,7 +154,7 @@ pub fn pseudo_inverse<const R: usize, const C: usize>(
     tolerance: f64,
 ) -> Result<PseudoInverse<R, C>, HierarchyError> {
     check_tolerance(tolerance)?;
-    check_matrix(a, 0)?;
+    check_finite(a, 0, "A")?;
     let s = Factor::<R, C>::new(&a.transpose(), R, C, tolerance);
     let mut matrix = SMatrix::<f64, C, R>::zeros();
     for j in 0..R {
@@ -270,14 +270,8 @@ impl<const N: usize> Hierarchy<N> {
         rows: RowMask,
     ) -> Result<Level<M, N>, HierarchyError> {
         let level = self.levels + 1;
-        check_matrix(a, level)?;
-        if let Some(row) = b.iter().position(|v| !v.is_finite()) {
-            return Err(HierarchyError::NonFinite {
-                level,
-                argument: "b",
-                row,
-            });
-        }
+        check_finite(a, level, "A")?;
+        check_finite(b, level, "b")?;
         // Bᵀ = Zᵀ Aᵀ on the active rows (packed into its first m columns),
         // and the target b − A q̈ on the same rows.
         let r = self.free;
@@ -337,13 +331,7 @@ impl<const N: usize> Hierarchy<N> {
         b: &SVector<f64, N>,
     ) -> Result<Level<N, N>, HierarchyError> {
         let level = self.levels + 1;
-        if let Some(row) = b.iter().position(|v| !v.is_finite()) {
-            return Err(HierarchyError::NonFinite {
-                level,
-                argument: "b",
-                row,
-            });
-        }
+        check_finite(b, level, "b")?;
         let r = self.free;
         let z = self.basis.columns(0, r);
         let contribution = z * (z.transpose() * (b - self.qdd));
@@ -384,9 +372,10 @@ fn check_tolerance(tolerance: f64) -> Result<(), HierarchyError> {
     }
 }
 
-fn check_matrix<const R: usize, const C: usize>(
+fn check_finite<const R: usize, const C: usize>(
     a: &SMatrix<f64, R, C>,
     level: usize,
+    argument: &'static str,
 ) -> Result<(), HierarchyError> {
     // Column-major: element k is in row k mod R; report the first bad row.
     let bad = a
@@ -397,7 +386,7 @@ fn check_matrix<const R: usize, const C: usize>(
     match bad.map(|(k, _)| k % R).min() {
         Some(row) => Err(HierarchyError::NonFinite {
             level,
-            argument: "A",
+            argument,
             row,
         }),
         None => Ok(()),
