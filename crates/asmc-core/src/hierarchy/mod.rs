@@ -258,17 +258,19 @@ impl<const N: usize> Hierarchy<N> {
 
     /// The projector `Nᵢ` of eq. (8) after the levels added so far.
     pub fn null_space_projector(&self) -> SMatrix<f64, N, N> {
-        let z = self.basis.columns(0, self.free);
-        z * z.transpose()
+        // Columns of the basis beyond `free` are zero.
+        self.basis * self.basis.transpose()
     }
 
     /// Add the next level, `A q̈ = b` on the rows in `rows`, by eqs. (7)–(8).
+    /// `M ≤ 64` (checked at compile time).
     pub fn add_task<const M: usize>(
         &mut self,
         a: &SMatrix<f64, M, N>,
         b: &SVector<f64, M>,
         rows: RowMask,
     ) -> Result<Level<M, N>, HierarchyError> {
+        const { assert!(M <= 64, "a task has at most 64 rows (RowMask)") };
         let level = self.levels + 1;
         check_finite(a, level, "A")?;
         check_finite(b, level, "b")?;
@@ -333,7 +335,7 @@ impl<const N: usize> Hierarchy<N> {
         let level = self.levels + 1;
         check_finite(b, level, "b")?;
         let r = self.free;
-        let z = self.basis.columns(0, r);
+        let z = &self.basis; // columns beyond `free` are zero
         let contribution = z * (z.transpose() * (b - self.qdd));
         self.finish(level, contribution, SMatrix::zeros(), 0)?;
         Ok(Level {
