@@ -12,7 +12,8 @@
 //! of the common null space (`Nᵢ = Z Zᵀ`), so each level decomposes only the
 //! small matrix `Aᵢ Z` and level 3 of the paper (`A₃ = I`) needs no
 //! decomposition at all (`N₂† = N₂`). Its answers are tested against
-//! [`reference`], a literal implementation of (7)–(8).
+//! the `reference` module (with the `std` feature), a literal
+//! implementation of (7)–(8).
 //!
 //! **Tolerance.** Singular values `≤ τ` count as zero, with `τ` *absolute*
 //! (in the units of the task matrices), never relative to the largest
@@ -301,13 +302,26 @@ impl<const N: usize> Hierarchy<N> {
             let y = f.solve(&t);
             let mut null = SMatrix::<f64, N, N>::zeros();
             let null_dim = f.null_space(&mut null);
-            // Columns of Z beyond `free`, entries of y beyond `free` and
-            // columns of null beyond `null_dim` are all zero, so full-size
-            // products are exact.
             let (contribution, basis) = if self.identity {
                 (y, null)
             } else {
-                (self.basis * y, self.basis * null)
+                // Z y and Z null on the columns in use only (Z is N × r,
+                // null is r × null_dim).
+                let z = self.basis.as_slice();
+                let mut contribution = SVector::<f64, N>::zeros();
+                let mut basis = SMatrix::<f64, N, N>::zeros();
+                for l in 0..r {
+                    let zl = &z[l * N..(l + 1) * N];
+                    axpy(y[l], zl, contribution.as_mut_slice());
+                    for c in 0..null_dim {
+                        axpy(
+                            null[(l, c)],
+                            zl,
+                            &mut basis.as_mut_slice()[c * N..(c + 1) * N],
+                        );
+                    }
+                }
+                (contribution, basis)
             };
             self.finish(level, contribution, basis, null_dim)?;
             (contribution, f.rank(), f.sigma_min())
@@ -363,6 +377,12 @@ impl<const N: usize> Hierarchy<N> {
         self.free = free;
         self.levels = level;
         Ok(())
+    }
+}
+
+fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += alpha * xi;
     }
 }
 
