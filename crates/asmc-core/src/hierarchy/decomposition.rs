@@ -4,21 +4,23 @@
 //!
 //! For an `m × r` block `B` with an absolute tolerance `τ` on singular values:
 //!
-//! - **wide** (`m ≤ r`): QR of `Bᵀ = Q [R; 0]`, so `B = X Q₁ᵀ` with `X = Rᵀ`
-//!   and `null(B) = Q₁ null(X) ⊕ range(Q₂)`;
+//! - **wide** (`m ≤ r`): QR of `Bᵀ Π = Q [R; 0]` (rows of `B` pivoted only
+//!   when the unpivoted triangle fails step 1), so `B = Π X Q₁ᵀ` with
+//!   `X = Rᵀ` and `null(B) = Q₁ null(X) ⊕ range(Q₂)`;
 //! - **tall** (`m > r`): pivoted QR `B Π = Q [R; 0]`, so `B = Q₁ X Πᵀ` with
 //!   `X = R` and `null(B) = Π null(X)`.
 //!
-//! Then, for the triangle:
+//! Then, for the `k × k` triangle `R`:
 //!
 //! 1. if `1/‖R⁻¹‖_F > τ`, every singular value exceeds `τ`
 //!    (`σ_min ≥ 1/‖R⁻¹‖₂ ≥ 1/‖R⁻¹‖_F`): `X† = X⁻¹`, `null(X) = {0}`;
-//! 2. (tall) if the pivoted `R` proves a rank `p < r` — `σ_p ≥ σ_min(R₁₁) > τ`
-//!    by interlacing and `σ_{p+1} ≤ ‖R₂₂‖_F` with `R₂₂` at round-off level —
-//!    a second QR `[R₁₁ R₁₂]ᵀ = Z [T; 0]` gives the complete orthogonal
-//!    decomposition `B Π = Q₁ Tᵀ Z₁ᵀ`: `B† = Π Z₁ T⁻ᵀ Q₁ᵀ`,
-//!    `null(B) = Π Z₂`. Dropping a round-off-sized `R₂₂` is what the SVD
-//!    truncation does, to round-off;
+//! 2. if the pivoted `R` proves a rank `p < k` — `σ_p ≥ σ_min(R₁₁) > τ` by
+//!    interlacing and `σ_{p+1} ≤ ‖R₂₂‖_F` with `R₂₂` at round-off level — a
+//!    second QR `[R₁₁ R₁₂]ᵀ = Z [T; 0]` gives a complete orthogonal
+//!    decomposition (tall: `B Π = Q₁ Tᵀ Z₁ᵀ`, `B† = Π Z₁ T⁻ᵀ Q₁ᵀ`,
+//!    `null(B) = Π Z₂`; wide: `B = Π Z₁ T Q₁ₚᵀ`, `B† = Q₁ₚ T⁻¹ Z₁ᵀ Πᵀ`,
+//!    `null(B) = range(Q[:, p..])`). Dropping a round-off-sized `R₂₂` is
+//!    what the SVD truncation does, to round-off;
 //! 3. otherwise a one-sided (Hestenes) Jacobi SVD of `X` gives its singular
 //!    values to high relative accuracy, and those `≤ τ` are dropped, exactly
 //!    as a textbook SVD pseudoinverse drops them.
@@ -142,6 +144,11 @@ impl<const R: usize, const C: usize> HouseholderQr<R, C> {
         if i == c { self.diag[i] } else { self.a[(i, c)] }
     }
 
+    /// `Πᵀ t`: entry `j` is `t[perm[j]]` (`t` has `C` entries).
+    fn permute(&self, t: &SVector<f64, C>) -> SVector<f64, C> {
+        SVector::from_fn(|j, _| t[self.perm[j]])
+    }
+
     /// `y ← Π x`: entry `j` of `x` goes to `perm[j]`.
     fn unpermute(&self, x: &[f64], y: &mut [f64]) {
         for (j, &p) in self
@@ -175,6 +182,8 @@ pub(crate) enum Path {
     Empty,
     /// Wide, triangle inverted.
     WideInverse,
+    /// Wide, complete orthogonal decomposition.
+    WideCod,
     /// Wide, Jacobi SVD of `X = Rᵀ`.
     WideSvd,
     /// Tall, triangle inverted.
@@ -192,6 +201,12 @@ enum Data<const M: usize, const N: usize> {
     WideInverse {
         qr: HouseholderQr<N, M>,
         x_pinv: SMatrix<f64, M, M>,
+    },
+    /// Pivoted QR of `Bᵀ`, second QR `[R₁₁ R₁₂]ᵀ = Z [T; 0]`, `T⁻¹`.
+    WideCod {
+        qr: HouseholderQr<N, M>,
+        cod: HouseholderQr<M, M>,
+        t_inv: SMatrix<f64, M, M>,
     },
     /// QR of `Bᵀ`; `X†` and `null(X)` from the SVD of `X = Rᵀ`.
     WideSvd {
@@ -245,15 +260,25 @@ impl<const M: usize, const N: usize> Factor<M, N> {
             return f;
         }
         if m <= r {
-            let qr = HouseholderQr::factor(*bt, r, m, false);
+            // Full row rank is the rule here (level 1 of a healthy tick):
+            // try without pivoting first, pivot only to reveal a rank loss.
+            let plain = HouseholderQr::factor(*bt, r, m, false);
             let mut inv = SMatrix::<f64, M, M>::zeros();
-            if let Some(bound) = upper_inverse(m, tol, |i, c| qr.r(i, c), &mut inv) {
+            let (qr, full) = match upper_inverse(m, tol, |i, c| plain.r(i, c), &mut inv) {
+                Some(bound) => (plain, Some(bound)),
+                None => (HouseholderQr::factor(*bt, r, m, true), None),
+            };
+            if let Some(bound) = full {
                 // X = Rᵀ, X† = R⁻ᵀ.
                 (f.rank, f.sigma_min) = (m, bound);
                 f.data = Data::WideInverse {
                     qr,
                     x_pinv: inv.transpose(),
                 };
+            } else if let Some((p, bound, cod, t_inv)) = complete_orthogonal::<N, M, M>(&qr, m, tol)
+            {
+                (f.rank, f.sigma_min) = (p, bound);
+                f.data = Data::WideCod { qr, cod, t_inv };
             } else {
                 let mut x = SMatrix::<f64, M, M>::zeros();
                 for c in 0..m {
@@ -277,9 +302,14 @@ impl<const M: usize, const N: usize> Factor<M, N> {
             if let Some(bound) = upper_inverse(r, tol, |i, c| qr.r(i, c), &mut inv) {
                 (f.rank, f.sigma_min) = (r, bound);
                 f.data = Data::TallInverse { qr, x_pinv: inv };
-            } else if let Some((p, bound, cod, t_inv_t)) = complete_orthogonal(&qr, r, tol) {
+            } else if let Some((p, bound, cod, t_inv)) = complete_orthogonal::<M, N, N>(&qr, r, tol)
+            {
                 (f.rank, f.sigma_min) = (p, bound);
-                f.data = Data::TallCod { qr, cod, t_inv_t };
+                f.data = Data::TallCod {
+                    qr,
+                    cod,
+                    t_inv_t: t_inv.transpose(),
+                };
             } else {
                 let mut x = SMatrix::<f64, N, N>::zeros();
                 for c in 0..r {
@@ -307,6 +337,7 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         match self.data {
             Data::Empty => Path::Empty,
             Data::WideInverse { .. } => Path::WideInverse,
+            Data::WideCod { .. } => Path::WideCod,
             Data::WideSvd { .. } => Path::WideSvd,
             Data::TallInverse { .. } => Path::TallInverse,
             Data::TallCod { .. } => Path::TallCod,
@@ -331,10 +362,17 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         let m = self.m;
         match &self.data {
             Data::Empty => {}
-            // B† = Q₁ X†: y = Q [X† t; 0].
+            // B = Π X Q₁ᵀ, B† = Q₁ X† Πᵀ: y = Q [X† Πᵀ t; 0].
             Data::WideInverse { qr, x_pinv } | Data::WideSvd { qr, x_pinv, .. } => {
-                let z = x_pinv * t;
+                let z = x_pinv * qr.permute(t);
                 y.as_mut_slice()[..m].copy_from_slice(&z.as_slice()[..m]);
+                qr.apply_q(y.as_mut_slice());
+            }
+            // B = Π Z₁ T Q₁ₚᵀ, B† = Q₁ₚ T⁻¹ Z₁ᵀ Πᵀ: y = Q [T⁻¹ (Zᵀ Πᵀ t)[..p]; 0].
+            Data::WideCod { qr, cod, t_inv } => {
+                let u = cod.qt_head::<M>(&qr.permute(t), self.rank);
+                let z = t_inv * u;
+                y.as_mut_slice()[..self.rank].copy_from_slice(&z.as_slice()[..self.rank]);
                 qr.apply_q(y.as_mut_slice());
             }
             // B† = Π X† Q₁ᵀ: y = Π X† (Qᵀ t)[..r].
@@ -385,6 +423,15 @@ impl<const M: usize, const N: usize> Factor<M, N> {
                 }
                 core + (r - m)
             }
+            // Q e_c for c = p..r.
+            Data::WideCod { qr, .. } => {
+                for c in self.rank..r {
+                    let col = &mut data[(c - self.rank) * N..(c - self.rank + 1) * N];
+                    col[c] = 1.0;
+                    qr.apply_q(col);
+                }
+                r - self.rank
+            }
             Data::TallInverse { .. } => 0,
             Data::TallSvd {
                 qr,
@@ -418,51 +465,53 @@ impl<const M: usize, const N: usize> Factor<M, N> {
     }
 }
 
-/// Step 2 of the module docs for the pivoted `R` in `qr` (`r × r`): the
-/// rank `p`, the bound on `σ_p`, the second QR and `T⁻ᵀ`, if it applies.
+/// Step 2 of the module docs for the pivoted `k × k` triangle `R` in `qr`:
+/// the rank `p`, the bound on `σ_p`, the second QR `[R₁₁ R₁₂]ᵀ = Z [T; 0]`
+/// and `T⁻¹`, if it applies. `K ≥ k` bounds the triangle's size.
 #[allow(clippy::type_complexity)]
-fn complete_orthogonal<const M: usize, const N: usize>(
-    qr: &HouseholderQr<M, N>,
-    r: usize,
+fn complete_orthogonal<const R: usize, const C: usize, const K: usize>(
+    qr: &HouseholderQr<R, C>,
+    k: usize,
     tol: f64,
-) -> Option<(usize, f64, HouseholderQr<N, N>, SMatrix<f64, N, N>)> {
+) -> Option<(usize, f64, HouseholderQr<K, K>, SMatrix<f64, K, K>)> {
+    let k = k.min(K);
     let mut norm2 = 0.0;
-    for c in 0..r {
+    for c in 0..k {
         for i in 0..=c {
             norm2 += qr.r(i, c) * qr.r(i, c);
         }
     }
     let negligible = (100.0 * f64::EPSILON * libm::sqrt(norm2)).min(tol);
     // Smallest p whose trailing block R₂₂ is negligible: R₂₂ for p − 1 adds
-    // row p − 1 (columns p − 1..r) to R₂₂ for p.
-    let (mut p, mut tail2) = (r, 0.0);
+    // row p − 1 (columns p − 1..k) to R₂₂ for p.
+    let (mut p, mut tail2) = (k, 0.0);
     while p > 0 {
-        let row2: f64 = (p - 1..r).map(|c| qr.r(p - 1, c) * qr.r(p - 1, c)).sum();
+        let row2: f64 = (p - 1..k).map(|c| qr.r(p - 1, c) * qr.r(p - 1, c)).sum();
         if libm::sqrt(tail2 + row2) > negligible {
             break;
         }
         tail2 += row2;
         p -= 1;
     }
-    if p == r {
+    if p == k {
         return None;
     }
-    let mut inv = SMatrix::<f64, N, N>::zeros();
+    let mut inv = SMatrix::<f64, K, K>::zeros();
     let bound = if p == 0 {
         0.0
     } else {
         upper_inverse(p, tol, |i, c| qr.r(i, c), &mut inv)?
     };
-    // [R₁₁ R₁₂]ᵀ (r × p) = Z [T; 0].
-    let mut wt = SMatrix::<f64, N, N>::zeros();
+    // [R₁₁ R₁₂]ᵀ (k × p) = Z [T; 0].
+    let mut wt = SMatrix::<f64, K, K>::zeros();
     for i in 0..p {
-        for c in i..r {
+        for c in i..k {
             wt[(c, i)] = qr.r(i, c);
         }
     }
-    let cod = HouseholderQr::factor(wt, r, p, false);
+    let cod = HouseholderQr::factor(wt, k, p, false);
     upper_inverse(p, 0.0, |i, c| cod.r(i, c), &mut inv)?;
-    Some((p, bound, cod, inv.transpose()))
+    Some((p, bound, cod, inv))
 }
 
 #[inline(always)]
@@ -667,6 +716,9 @@ mod tests {
         assert_eq!(f.path(), Path::WideInverse);
         let b = with_singular_values([3.0, 2.0, 1.0, 0.0]).transpose();
         let f = Factor::<4, 6>::new(&b.transpose(), 4, 6, tol);
+        assert_eq!((f.path(), f.rank()), (Path::WideCod, 3));
+        let b = with_singular_values([3.0, 2.0, 1.0, 1e-11]).transpose();
+        let f = Factor::<4, 6>::new(&b.transpose(), 4, 6, tol);
         assert_eq!((f.path(), f.rank()), (Path::WideSvd, 3));
     }
 
@@ -699,6 +751,23 @@ mod tests {
             assert_eq!(n, 4 - f.rank());
             let z = null.columns(0, n);
             assert!((b * z).norm() < 1e-9, "{s:?}: B Z ≠ 0");
+            assert!((z.transpose() * z - nalgebra::DMatrix::identity(n, n)).norm() < 1e-12);
+
+            // The wide block Bᵀ (4 × 6): its pseudoinverse is (B†)ᵀ.
+            let w = b.transpose();
+            let f = Factor::<4, 6>::new(&w.transpose(), 4, 6, tol);
+            let t = Vector4::new(1.0, -2.0, 0.5, 3.0);
+            let y = f.solve(&t);
+            assert!(
+                (y - expect.transpose() * t).norm() < 1e-9,
+                "wide {s:?}: {:?}",
+                f.path()
+            );
+            let mut null = SMatrix::<f64, 6, 6>::zeros();
+            let n = f.null_space(&mut null);
+            assert_eq!(n, 6 - f.rank());
+            let z = null.columns(0, n);
+            assert!((w * z).norm() < 1e-9, "wide {s:?}: B Z ≠ 0");
             assert!((z.transpose() * z - nalgebra::DMatrix::identity(n, n)).norm() < 1e-12);
         }
     }
