@@ -73,6 +73,34 @@ fn three_levels(c: &mut Criterion) {
             black_box(h.solution())
         })
     });
+    // Level 2 on the rows x, y, γ of J only (z, α, β belong to level 1; the
+    // controller may select rows this way, which leaves level 3 one degree
+    // of freedom instead of none).
+    let xyg: Vec<(SMatrix<f64, 3, 7>, nalgebra::SVector<f64, 3>)> = ps
+        .iter()
+        .map(|p| {
+            let mut a = SMatrix::<f64, 3, 7>::zeros();
+            for (row, src) in [0usize, 1, 5].iter().enumerate() {
+                a.row_mut(row).copy_from(&p.a2.row(*src));
+            }
+            (a, p.b2.fixed_rows::<3>(0).into_owned())
+        })
+        .collect();
+    g.bench_function("fast_level2_xy_gamma", |b| {
+        b.iter(|| {
+            i = (i + 1) % ps.len();
+            let p = &ps[i];
+            h.reset();
+            let _ = h.add_task(black_box(&p.a1), black_box(&p.b1), p.mask1);
+            let _ = h.add_task(
+                black_box(&xyg[i].0),
+                black_box(&xyg[i].1),
+                asmc_core::RowMask::ALL,
+            );
+            let _ = h.add_identity_task(black_box(&p.b3));
+            black_box(h.solution())
+        })
+    });
     let tasks: Vec<Vec<Task>> = ps
         .iter()
         .map(|p| {
