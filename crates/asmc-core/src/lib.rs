@@ -17,6 +17,11 @@
 //! - [`kinematics`]: [`Chain`], tool pose, Jacobians, `J̇ q̇` (eqs. 1–4).
 //! - [`hierarchy`]: the task-priority solver [`Hierarchy`] and the
 //!   pseudoinverse (eqs. 6–8).
+//! - [`constraints`]: level 1, the contact constraints and their rows
+//!   (eqs. 18–19, 27–34).
+//! - [`gains`]: adaptive switching gains (eqs. 21–22).
+//! - [`jacobian_error`]: the Jacobian error of the robustness experiment
+//!   (eq. 45).
 //!
 //! # Conventions
 //!
@@ -59,8 +64,11 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod constraints;
 mod error;
+pub mod gains;
 pub mod hierarchy;
+pub mod jacobian_error;
 pub mod kinematics;
 mod name;
 

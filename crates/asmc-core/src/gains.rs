@@ -1,0 +1,330 @@
+//! Adaptive switching gains, eqs. (21)–(22), with the relaxed crossing
+//! window of §3.6.2.
+//!
+//! As in the paper's pseudo-code (lines 9–10), what adapts is the weight
+//! `W̄ᵢᵢ` of each constraint, with the switching gain `u⁺` fixed; the
+//! effective gain of the constraint is `W̄ᵢᵢ u⁺` (Fig. 3 plots
+//! `u⁺ₓ = W̄in,x u⁺`). One tick adds `± Ts μ` to the weight, so it moves at
+//! most `μ` per second.
+//!
+//! **Window.** With a window of `w` ticks (`w = 1` is the paper's rule):
+//!
+//! - equality (21): the weight grows while `φ` has kept one sign over the
+//!   last `w + 1` samples (the surface `φ = 0` was not reached), shrinks if
+//!   the sign changed within them (crossed), holds when `φ = 0`;
+//! - inequality (22): it grows while the constraint has been violated
+//!   (`φ > 0`) over the last `w + 1` samples, shrinks when `φ < 0` now after a
+//!   violation within the last `w` samples (the boundary was crossed back),
+//!   and holds otherwise (inactive).
+//!
+//! For `w = 1` these are exactly `sign(φ(k)) sign(φ(k−1))` and
+//! `fASG(φ(k), φ(k−1))`. (The pseudo-code's line 10 reads
+//! `fASG(φin, φeq,prev)`; it must be `φin,prev`, as here: see the errata.)
+
+use core::fmt;
+
+/// Longest crossing window, in ticks.
+pub const MAX_WINDOW: usize = 8;
+
+/// Which switching law a constraint follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConstraintKind {
+    /// `φ = 0`, conventional SMC; adapts by eq. (21).
+    Equality,
+    /// `φ ≤ 0`, the paper's non-conventional SMC; adapts by eq. (22).
+    Inequality,
+}
+
+/// How the weight of a constraint evolves.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GainMode {
+    /// Fixed switching gain (FSG): the weight never changes.
+    Fixed,
+    /// Adaptive switching gain (ASG) with adaptation rate `mu` (weight units
+    /// per second, ≥ 0) and a crossing window of `window` ticks
+    /// (1 ..= [`MAX_WINDOW`]; 1 is the paper's rule).
+    Adaptive {
+        /// `μ` of eqs. (21)–(22), 1/s.
+        mu: f64,
+        /// Ticks over which a crossing counts (§3.6.2).
+        window: usize,
+    },
+}
+
+/// Why a gain could not be built.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GainError {
+    /// The initial weight is negative or not finite.
+    Weight(f64),
+    /// `μ` is negative or not finite.
+    Mu(f64),
+    /// The window is 0 or above [`MAX_WINDOW`].
+    Window(usize),
+}
+
+impl fmt::Display for GainError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Weight(w) => write!(f, "weight must be finite and >= 0, not {w}"),
+            Self::Mu(m) => write!(f, "adaptation rate mu must be finite and >= 0, not {m}"),
+            Self::Window(w) => write!(f, "window must be 1..={MAX_WINDOW} ticks, not {w}"),
+        }
+    }
+}
+
+impl core::error::Error for GainError {}
+
+/// The weight `W̄ᵢᵢ` of one constraint and the history its adaptation needs.
+///
+/// ```
+/// use asmc_core::gains::{AdaptiveWeight, ConstraintKind, GainMode};
+/// let mode = GainMode::Adaptive { mu: 0.02, window: 1 };
+/// let mut w = AdaptiveWeight::new(ConstraintKind::Inequality, 0.069, mode).unwrap();
+/// w.update(1.0, 0.02); // first sample: no history, holds
+/// w.update(1.0, 0.02); // still violated: grows by Ts μ
+/// assert!((w.weight() - (0.069 + 0.02 * 0.02)).abs() < 1e-15);
+/// w.update(-1.0, 0.02); // crossed back: shrinks
+/// assert!((w.weight() - 0.069).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdaptiveWeight {
+    kind: ConstraintKind,
+    mode: GainMode,
+    weight: f64,
+    /// The last `len` values of `φ`, newest at `history[0]`.
+    history: [f64; MAX_WINDOW],
+    len: usize,
+}
+
+impl AdaptiveWeight {
+    /// A weight starting at `initial` (≥ 0).
+    pub fn new(kind: ConstraintKind, initial: f64, mode: GainMode) -> Result<Self, GainError> {
+        if !(initial.is_finite() && initial >= 0.0) {
+            return Err(GainError::Weight(initial));
+        }
+        if let GainMode::Adaptive { mu, window } = mode {
+            if !(mu.is_finite() && mu >= 0.0) {
+                return Err(GainError::Mu(mu));
+            }
+            if window == 0 || window > MAX_WINDOW {
+                return Err(GainError::Window(window));
+            }
+        }
+        Ok(Self {
+            kind,
+            mode,
+            weight: initial,
+            history: [0.0; MAX_WINDOW],
+            len: 0,
+        })
+    }
+
+    /// The current weight `W̄ᵢᵢ`.
+    pub fn weight(&self) -> f64 {
+        self.weight
+    }
+
+    /// The law this weight follows.
+    pub fn kind(&self) -> ConstraintKind {
+        self.kind
+    }
+
+    /// The adaptation mode.
+    pub fn mode(&self) -> GainMode {
+        self.mode
+    }
+
+    /// Forget the history (e.g. when the controller re-enters contact); the
+    /// weight is kept.
+    pub fn reset_history(&mut self) {
+        self.len = 0;
+    }
+
+    /// One tick of eq. (21) or (22) with the new constraint value `phi` and
+    /// period `ts` (s); returns the new weight. Non-finite `phi` holds the
+    /// weight and is not remembered.
+    pub fn update(&mut self, phi: f64, ts: f64) -> f64 {
+        if !phi.is_finite() {
+            return self.weight;
+        }
+        if let GainMode::Adaptive { mu, window } = self.mode {
+            let step = self.direction(phi, window);
+            self.weight = libm::fabs(self.weight + ts * mu * step);
+            // Remember φ (newest first), keeping `window` samples.
+            let keep = window.min(MAX_WINDOW);
+            let n = self.len.min(keep.saturating_sub(1));
+            for i in (0..n).rev() {
+                self.history[i + 1] = self.history[i];
+            }
+            self.history[0] = phi;
+            self.len = (n + 1).min(keep);
+        }
+        self.weight
+    }
+
+    /// `+1` grow, `−1` shrink, `0` hold, from `phi` and the last `window`
+    /// samples.
+    fn direction(&self, phi: f64, window: usize) -> f64 {
+        let past = &self.history[..self.len.min(window)];
+        if past.is_empty() {
+            return 0.0;
+        }
+        match self.kind {
+            ConstraintKind::Equality => {
+                let s = sign(phi);
+                if s == 0.0 || past.iter().any(|&p| sign(p) == 0.0) {
+                    0.0
+                } else if past.len() == window && past.iter().all(|&p| sign(p) == s) {
+                    1.0
+                } else if past.iter().any(|&p| sign(p) == -s) {
+                    -1.0
+                } else {
+                    0.0 // not enough history yet to call it
+                }
+            }
+            ConstraintKind::Inequality => {
+                if phi > 0.0 && past.len() == window && past.iter().all(|&p| p > 0.0) {
+                    1.0
+                } else if phi < 0.0 && past.iter().any(|&p| p > 0.0) {
+                    -1.0
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// `sign(x)`: −1, 0 or +1.
+pub fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// `pos(x)`: 1 if `x > 0`, else 0.
+pub fn pos(x: f64) -> f64 {
+    if x > 0.0 { 1.0 } else { 0.0 }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const TS: f64 = 0.02;
+
+    fn adaptive(kind: ConstraintKind, window: usize) -> AdaptiveWeight {
+        AdaptiveWeight::new(kind, 1.0, GainMode::Adaptive { mu: 1.0, window }).unwrap()
+    }
+
+    /// Eq. (21) with w = 1 is |W + Ts μ sign(φ(k)) sign(φ(k−1))|.
+    #[test]
+    fn equality_rule_is_eq_21() {
+        let phis = [0.5, 0.4, -0.1, -0.2, 0.0, 0.3, 0.3, -0.3, 0.3];
+        let mut w = adaptive(ConstraintKind::Equality, 1);
+        let mut expect = 1.0f64;
+        let mut prev: Option<f64> = None;
+        for &phi in &phis {
+            if let Some(p) = prev {
+                expect = (expect + TS * sign(phi) * sign(p)).abs();
+            }
+            assert!((w.update(phi, TS) - expect).abs() < 1e-15, "φ = {phi}");
+            prev = Some(phi);
+        }
+    }
+
+    /// Eq. (22) with w = 1 is |W + Ts μ fASG(φ(k), φ(k−1))|.
+    #[test]
+    fn inequality_rule_is_eq_22() {
+        let f_asg = |a: f64, b: f64| {
+            if b > 0.0 && a > 0.0 {
+                1.0
+            } else if b > 0.0 && a < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        };
+        let phis = [-1.0, 0.5, 0.4, -0.1, -0.2, 0.3, 0.0, 0.3, -0.3];
+        let mut w = adaptive(ConstraintKind::Inequality, 1);
+        let mut expect = 1.0f64;
+        let mut prev: Option<f64> = None;
+        for &phi in &phis {
+            if let Some(p) = prev {
+                expect = (expect + TS * f_asg(phi, p)).abs();
+            }
+            assert!((w.update(phi, TS) - expect).abs() < 1e-15, "φ = {phi}");
+            prev = Some(phi);
+        }
+    }
+
+    #[test]
+    fn a_wider_window_waits_before_growing_and_counts_late_crossings() {
+        let mut w = adaptive(ConstraintKind::Inequality, 3);
+        // Three violated samples are needed before it grows.
+        for _ in 0..3 {
+            assert_eq!(w.update(1.0, TS), 1.0);
+        }
+        assert!((w.update(1.0, TS) - (1.0 + TS)).abs() < 1e-15);
+        // Back inside: shrinks while a violation is within the window …
+        let before = w.weight();
+        w.update(-1.0, TS);
+        w.update(-1.0, TS);
+        w.update(-1.0, TS);
+        assert!((w.weight() - (before - 3.0 * TS)).abs() < 1e-12);
+        // … then holds (inactive).
+        let held = w.weight();
+        w.update(-1.0, TS);
+        assert_eq!(w.weight(), held);
+    }
+
+    #[test]
+    fn fixed_gains_never_move_and_the_weight_stays_non_negative() {
+        let mut f = AdaptiveWeight::new(ConstraintKind::Equality, 0.33, GainMode::Fixed).unwrap();
+        for phi in [1.0, -1.0, 1.0, 1.0] {
+            assert_eq!(f.update(phi, TS), 0.33);
+        }
+        let mut w = AdaptiveWeight::new(
+            ConstraintKind::Equality,
+            0.001,
+            GainMode::Adaptive { mu: 1.0, window: 1 },
+        )
+        .unwrap();
+        for phi in [1.0, -1.0, 1.0, -1.0] {
+            assert!(w.update(phi, TS) >= 0.0);
+        }
+        assert!(w.update(f64::NAN, TS).is_finite());
+    }
+
+    #[test]
+    fn bad_parameters_are_rejected() {
+        let k = ConstraintKind::Equality;
+        assert_eq!(
+            AdaptiveWeight::new(k, -1.0, GainMode::Fixed),
+            Err(GainError::Weight(-1.0))
+        );
+        assert!(AdaptiveWeight::new(k, f64::NAN, GainMode::Fixed).is_err());
+        let bad_mu = GainMode::Adaptive {
+            mu: -0.1,
+            window: 1,
+        };
+        assert_eq!(
+            AdaptiveWeight::new(k, 1.0, bad_mu),
+            Err(GainError::Mu(-0.1))
+        );
+        let bad_window = GainMode::Adaptive { mu: 0.1, window: 0 };
+        assert_eq!(
+            AdaptiveWeight::new(k, 1.0, bad_window),
+            Err(GainError::Window(0))
+        );
+        let bad_window = GainMode::Adaptive {
+            mu: 0.1,
+            window: MAX_WINDOW + 1,
+        };
+        assert!(AdaptiveWeight::new(k, 1.0, bad_window).is_err());
+    }
+}
