@@ -17,6 +17,7 @@
 //! - [`kinematics`]: [`Chain`], tool pose, Jacobians, `J̇ q̇` (eqs. 1–4).
 //! - [`hierarchy`]: the task-priority solver [`Hierarchy`] and the
 //!   pseudoinverse (eqs. 6–8).
+//! - [`asmc`]: the ASMC controller [`asmc::Asmc`] (§3–4).
 //! - [`constraints`]: level 1, the contact constraints and their rows
 //!   (eqs. 18–19, 27–34).
 //! - [`gains`]: adaptive switching gains (eqs. 21–22).
@@ -64,6 +65,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod asmc;
 pub mod constraints;
 mod error;
 pub mod gains;
