@@ -349,3 +349,138 @@ fn the_approach_phase_finds_the_surface_then_holds_the_force() {
     let m = mean(&r.fz[tail..]);
     assert!((m + 15.0).abs() < 2.0, "mean Fz {m}");
 }
+
+/// A time-varying scene: surface height and stiffness, an optional spring
+/// wall at `x = wall_x` (base frame) pushing towards −x, and the reference.
+struct Scene {
+    stiffness: Box<dyn Fn(f64) -> f64>,
+    wall: Option<(f64, f64)>,
+    reference: Box<dyn Fn(f64, &Vector6<f64>) -> Vector6<f64>>,
+}
+
+struct Trace {
+    t: Vec<f64>,
+    wrench: Vec<Vector6<f64>>,
+    x_error: Vec<f64>,
+    weights: Vec<SVector<f64, 5>>,
+}
+
+fn simulate(config: Config<7>, seconds: f64, scene: &Scene) -> Trace {
+    let ts = config.ts;
+    let mut q = config.posture.q0;
+    let mut qd = Q::zeros();
+    let mut ctl = controller(config);
+    let k0 = kin(&q, &qd);
+    let p0 = k0.pose_vector();
+    let height = k0.pose.position.z + 0.0017; // about −15 N at 8.6 kN/m
+    let mut tr = Trace {
+        t: vec![],
+        wrench: vec![],
+        x_error: vec![],
+        weights: vec![],
+    };
+    for i in 0..(seconds / ts) as usize {
+        let t = i as f64 * ts;
+        let k = kin(&q, &qd);
+        let mut w = surface_wrench(&k, height, (scene.stiffness)(t), 27.0);
+        if let Some((x_wall, k_wall)) = scene.wall {
+            let depth = k.pose.position.x - x_wall;
+            if depth > 0.0 {
+                let f =
+                    k.pose.rotation.matrix().transpose() * Vector3::new(-k_wall * depth, 0.0, 0.0);
+                w[0] += f.x;
+                w[1] += f.y;
+                w[2] += f.z;
+            }
+        }
+        let r = (scene.reference)(t, &p0);
+        let o = ctl
+            .step(&Input::new(q, qd, w, r))
+            .unwrap_or_else(|e| panic!("t = {t}: {e}"));
+        qd += o.qdd * ts;
+        q += qd * ts;
+        tr.t.push(t);
+        tr.wrench.push(w);
+        tr.x_error.push(r[0] - k.pose.position.x);
+        tr.weights.push(o.diagnostics.weights);
+    }
+    tr
+}
+
+fn hold(_: f64, p0: &Vector6<f64>) -> Vector6<f64> {
+    *p0
+}
+
+#[test]
+fn a_wall_in_the_path_is_yielded_to_and_tracking_resumes_after_it() {
+    // The reference runs 30 mm in +x (t = 1..4 s) into a wall 10 mm ahead,
+    // stays 3 s, and comes back (t = 7..10 s). Without yielding the wall
+    // would push back with 2 kN/m × 20 mm = 40 N.
+    let scene = Scene {
+        stiffness: Box::new(|_| 8600.0),
+        wall: None,
+        reference: Box::new(|t, p0| {
+            let s = ((t - 1.0) / 3.0).clamp(0.0, 1.0) - ((t - 7.0) / 3.0).clamp(0.0, 1.0);
+            let mut r = *p0;
+            r[0] += 0.03 * s;
+            r
+        }),
+    };
+    let x0 = kin(&in_contact().posture.q0, &Q::zeros()).pose.position.x;
+    let scene = Scene {
+        wall: Some((x0 + 0.010, 2000.0)),
+        ..scene
+    };
+    let tr = simulate(in_contact(), 14.0, &scene);
+    let band = 0.02 * 0.06 * 0.069 * 2000.0 + 1.0;
+    let worst = tr
+        .wrench
+        .iter()
+        .map(|w| w[0].abs().max(w[1].abs()))
+        .fold(0.0, f64::max);
+    println!("max |Fx|, |Fy| = {worst:.2} N (limit 20 N)");
+    assert!(
+        worst > 15.0,
+        "the wall never pressed ({worst} N): the test tests nothing"
+    );
+    assert!(
+        worst <= 20.0 + band,
+        "lateral force {worst} N beyond Fx,max + band"
+    );
+    // Back on the free surface the tool tracks again.
+    let late: Vec<f64> =
+        tr.t.iter()
+            .zip(&tr.x_error)
+            .filter(|(t, _)| **t > 12.0)
+            .map(|(_, e)| e.abs())
+            .collect();
+    let worst_late = late.iter().cloned().fold(0.0, f64::max);
+    assert!(
+        worst_late < 0.002,
+        "tracking error after the wall {worst_late} m"
+    );
+}
+
+#[test]
+fn a_tenfold_stiffness_drop_raises_the_z_gain_and_the_force_holds() {
+    let scene = Scene {
+        stiffness: Box::new(|t| if t < 5.0 { 8600.0 } else { 860.0 }),
+        wall: None,
+        reference: Box::new(hold),
+    };
+    let tr = simulate(in_contact(), 25.0, &scene);
+    let at = |t: f64| tr.t.iter().position(|&x| x >= t).unwrap();
+    // On this ideal plant the sliding mode chatters tick by tick, so W̄z
+    // drifts down; the drop makes φ keep its sign longer and W̄z rises
+    // until the surface is reached again.
+    let before = tr.weights[at(5.0)][0];
+    let peak = tr.weights[at(5.0)..at(8.0)]
+        .iter()
+        .map(|w| w[0])
+        .fold(0.0, f64::max);
+    println!("W̄z at the drop {before:.4}, peak after it {peak:.4}");
+    assert!(peak > before + 0.002, "W̄z did not rise: {before} -> {peak}");
+    let tail: Vec<f64> = tr.wrench[at(15.0)..].iter().map(|w| w[2]).collect();
+    let m = mean(&tail);
+    assert!((m + 15.0).abs() < 1.0, "mean Fz after the drop {m}");
+}
