@@ -352,10 +352,13 @@ fn the_approach_phase_finds_the_surface_then_holds_the_force() {
 
 /// A time-varying scene: surface height and stiffness, an optional spring
 /// wall at `x = wall_x` (base frame) pushing towards −x, and the reference.
+/// A reference as a function of time and the initial pose.
+type ReferenceFn = Box<dyn Fn(f64, &Vector6<f64>) -> Vector6<f64>>;
+
 struct Scene {
     stiffness: Box<dyn Fn(f64) -> f64>,
     wall: Option<(f64, f64)>,
-    reference: Box<dyn Fn(f64, &Vector6<f64>) -> Vector6<f64>>,
+    reference: ReferenceFn,
 }
 
 struct Trace {
