@@ -610,35 +610,8 @@ impl<const N: usize> Asmc<N> {
     /// [`Fault`] the internal state is left as it was before the call.
     pub fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
         let c = self.config;
-        check_finite(input.q.as_slice(), "q")?;
-        check_finite(input.qd.as_slice(), "qd")?;
-        check_finite(input.wrench.as_slice(), "wrench")?;
-        let (p_ref_in, pd_in, pdd_in) = match input.reference {
-            Reference::Pose(p) => (p, None, None),
-            Reference::Trajectory {
-                pose,
-                velocity,
-                acceleration,
-            } => (pose, Some(velocity), Some(acceleration)),
-        };
-        check_finite(p_ref_in.as_slice(), "reference")?;
-        for v in [pd_in, pdd_in].into_iter().flatten() {
-            check_finite(v.as_slice(), "reference")?;
-        }
+        check_input(input, &c.safety)?;
         let f = input.wrench;
-        for (axis, limit) in [
-            (0, c.safety.max_lateral_force),
-            (1, c.safety.max_lateral_force),
-            (2, c.safety.max_normal_force),
-        ] {
-            if libm::fabs(f[axis]) > limit {
-                return Err(Fault::ForceLimit {
-                    axis,
-                    value: f[axis],
-                    limit,
-                });
-            }
-        }
 
         // Kinematics (lines 2–3), with the Jacobian error of (45) if asked.
         let k = self.chain.kinematics(&input.q, &input.qd)?;
@@ -659,14 +632,13 @@ impl<const N: usize> Asmc<N> {
 
         // Reference history (lines 4–5), started from the first reference.
         let prev = self.history.unwrap_or(History {
-            p_ref: p_ref_in,
+            p_ref: reference_pose(&input.reference),
             pd_ref: Vector6::zeros(),
             wrench: f,
             wrench_rate: Vector6::zeros(),
         });
-        let mut p_ref = p_ref_in;
-        let pd_ref = pd_in.unwrap_or_else(|| wrap_pose_difference(&p_ref, &prev.p_ref) / c.ts);
-        let pdd_ref = pdd_in.unwrap_or_else(|| (pd_ref - prev.pd_ref) / c.ts);
+        let (mut p_ref, pd_ref, pdd_ref) =
+            reference_derivatives(&input.reference, &prev.p_ref, &prev.pd_ref, c.ts);
 
         // Ḟ (line 6), optionally low-passed.
         let raw_rate = (f - prev.wrench) / c.ts;
@@ -818,7 +790,7 @@ fn approach_task<const N: usize>(
 }
 
 /// `a − b` with the angle components wrapped into (−π, π].
-fn wrap_pose_difference(a: &Vector6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
+pub(crate) fn wrap_pose_difference(a: &Vector6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
     let mut d = a - b;
     for i in 3..6 {
         d[i] = wrap_angle(d[i]);
@@ -839,6 +811,69 @@ fn bound_error(e: &mut Vector6<f64>, max_pos: f64, max_angle: f64) {
     for i in 3..6 {
         e[i] = e[i].clamp(-max_angle, max_angle);
     }
+}
+
+/// `pref` of a reference.
+pub(crate) fn reference_pose(r: &Reference) -> Vector6<f64> {
+    match r {
+        Reference::Pose(p) => *p,
+        Reference::Trajectory { pose, .. } => *pose,
+    }
+}
+
+/// `pref, ṗref, p̈ref`: given, or by backward differences from the previous
+/// tick's `pref` and `ṗref` (pseudo-code lines 4–5; angles wrapped).
+pub(crate) fn reference_derivatives(
+    r: &Reference,
+    prev_pose: &Vector6<f64>,
+    prev_velocity: &Vector6<f64>,
+    ts: f64,
+) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
+    match r {
+        Reference::Pose(p) => {
+            let pd = wrap_pose_difference(p, prev_pose) / ts;
+            (*p, pd, (pd - prev_velocity) / ts)
+        }
+        Reference::Trajectory {
+            pose,
+            velocity,
+            acceleration,
+        } => (*pose, *velocity, *acceleration),
+    }
+}
+
+/// Finite inputs and forces within the safety limits.
+pub(crate) fn check_input<const N: usize>(input: &Input<N>, safety: &Safety) -> Result<(), Fault> {
+    check_finite(input.q.as_slice(), "q")?;
+    check_finite(input.qd.as_slice(), "qd")?;
+    check_finite(input.wrench.as_slice(), "wrench")?;
+    match &input.reference {
+        Reference::Pose(p) => check_finite(p.as_slice(), "reference")?,
+        Reference::Trajectory {
+            pose,
+            velocity,
+            acceleration,
+        } => {
+            for v in [pose, velocity, acceleration] {
+                check_finite(v.as_slice(), "reference")?;
+            }
+        }
+    }
+    let f = &input.wrench;
+    for (axis, limit) in [
+        (0, safety.max_lateral_force),
+        (1, safety.max_lateral_force),
+        (2, safety.max_normal_force),
+    ] {
+        if libm::fabs(f[axis]) > limit {
+            return Err(Fault::ForceLimit {
+                axis,
+                value: f[axis],
+                limit,
+            });
+        }
+    }
+    Ok(())
 }
 
 fn check_finite(x: &[f64], field: &'static str) -> Result<(), Fault> {

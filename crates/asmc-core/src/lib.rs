@@ -18,6 +18,8 @@
 //! - [`hierarchy`]: the task-priority solver [`Hierarchy`] and the
 //!   pseudoinverse (eqs. 6–8).
 //! - [`asmc`]: the ASMC controller [`asmc::Asmc`] (§3–4).
+//! - [`admittance`]: the admittance baseline [`admittance::Admittance`]
+//!   (§5, eqs. 39–44).
 //! - [`constraints`]: level 1, the contact constraints and their rows
 //!   (eqs. 18–19, 27–34).
 //! - [`gains`]: adaptive switching gains (eqs. 21–22).
@@ -65,6 +67,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod admittance;
 pub mod asmc;
 pub mod constraints;
 mod error;

@@ -10,7 +10,8 @@ mod common;
 use asmc_core::asmc::{Asmc, Config, Fault, Input, Phase, Reference};
 use asmc_core::{Chain, Kinematics};
 use common::counting_alloc::{CountingAlloc, allocations_in};
-use nalgebra::{SVector, Vector3, Vector6};
+use common::plant::{SURFACE_STIFFNESS, Scene, Trace, mean, simulate};
+use nalgebra::{SVector, Vector6};
 
 #[global_allocator]
 static ALLOC: CountingAlloc = CountingAlloc;
@@ -248,86 +249,31 @@ fn a_tick_allocates_nothing() {
     assert_eq!(n, 0, "a tick allocated");
 }
 
-/// A spring surface under the tool: a plane with upward normal at height
-/// `height` (base frame), normal stiffness `k` (N/m) and tilt stiffness
-/// `k_rot` (N·m/rad), no friction. Returns the wrench of the surface on the
-/// tool in tool axes.
-fn surface_wrench(k: &Kinematics<7>, height: f64, stiffness: f64, k_rot: f64) -> Vector6<f64> {
-    let r = k.pose.rotation.matrix();
-    let depth = height - k.pose.position.z;
-    if depth <= 0.0 {
-        return Vector6::zeros();
-    }
-    let force = Vector3::new(0.0, 0.0, stiffness * depth);
-    // Restoring torque turning the tool axis z_t toward −n.
-    let z_t = r.column(2).into_owned();
-    let torque = z_t.cross(&Vector3::new(0.0, 0.0, -1.0)) * k_rot;
-    let (f, t) = (r.transpose() * force, r.transpose() * torque);
-    Vector6::new(f.x, f.y, f.z, t.x, t.y, t.z)
-}
-
-struct Run {
-    fz: Vec<f64>,
-    f_alpha: Vec<f64>,
-    f_beta: Vec<f64>,
-    phases: Vec<Phase>,
-}
-
-fn run(config: Config<7>, seconds: f64, height_offset: f64) -> Run {
-    let ts = config.ts;
-    let mut q = config.posture.q0;
-    let mut qd = Q::zeros();
+fn run(config: Config<7>, seconds: f64, scene: &Scene) -> Trace {
+    let chain = common::sawyer();
+    let (q0, ts) = (config.posture.q0, config.ts);
     let mut ctl = controller(config);
-    let k0 = kin(&q, &qd);
-    let p_ref = k0.pose_vector();
-    let height = k0.pose.position.z + height_offset;
-    let mut out = Run {
-        fz: vec![],
-        f_alpha: vec![],
-        f_beta: vec![],
-        phases: vec![],
-    };
-    for _ in 0..(seconds / ts) as usize {
-        let k = kin(&q, &qd);
-        let w = surface_wrench(&k, height, 8600.0, 27.0);
-        let o = ctl
-            .step(&Input::new(q, qd, w, p_ref))
-            .unwrap_or_else(|e| panic!("fault: {e}"));
-        qd += o.qdd * ts;
-        q += qd * ts;
-        out.fz.push(w[2]);
-        out.f_alpha.push(w[3]);
-        out.f_beta.push(w[4]);
-        out.phases.push(o.diagnostics.phase);
-    }
-    out
-}
-
-fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len() as f64
+    simulate(&chain, q0, ts, seconds, scene, |input| ctl.step(input))
 }
 
 #[test]
 fn in_contact_the_force_settles_to_the_reference_within_the_band() {
     // Start pressing lightly (0.6 mm into the spring: about 5 N).
-    let r = run(in_contact(), 10.0, 0.0006);
-    let tail = r.fz.len() / 2;
-    let band = 0.02 * 0.06 * 0.33 * 8600.0; // eq. (20), ≈ 3.4 N
-    let m = mean(&r.fz[tail..]);
-    let worst = r.fz[tail..]
-        .iter()
-        .map(|f| (f + 15.0).abs())
-        .fold(0.0, f64::max);
+    let r = run(in_contact(), 10.0, &Scene::resting(0.0006));
+    let tail = r.at(5.0);
+    let band = 0.02 * 0.06 * 0.33 * SURFACE_STIFFNESS; // eq. (20), ≈ 3.4 N
+    let fz = || r.wrench[tail..].iter().map(|w| w[2]);
+    let m = mean(fz());
+    let worst = fz().map(|f| (f + 15.0).abs()).fold(0.0, f64::max);
     println!("Fz mean {m:.3} N, worst error {worst:.3} N (band {band:.2} N)");
     assert!(
         (m + 15.0).abs() < band / 2.0,
         "mean Fz over the last 5 s = {m}"
     );
     assert!(worst < 2.0 * band, "Fz strays {worst} N from −15 N");
-    let tilt = r.f_alpha[tail..]
+    let tilt = r.wrench[tail..]
         .iter()
-        .chain(&r.f_beta[tail..])
-        .map(|t| t.abs())
+        .map(|w| w[3].abs().max(w[4].abs()))
         .fold(0.0, f64::max);
     assert!(tilt < 0.2, "|Fα|, |Fβ| up to {tilt} N·m");
 }
@@ -337,7 +283,7 @@ fn the_approach_phase_finds_the_surface_then_holds_the_force() {
     let mut c = Config::sawyer();
     c.approach.speed = 0.01;
     // The surface 5 mm below the tool: found in about half a second.
-    let r = run(c, 8.0, -0.005);
+    let r = run(c, 8.0, &Scene::resting(-0.005));
     assert_eq!(r.phases[0], Phase::Approach);
     let switch = r
         .phases
@@ -345,73 +291,8 @@ fn the_approach_phase_finds_the_surface_then_holds_the_force() {
         .position(|&p| p == Phase::Contact)
         .expect("never reached contact");
     assert!(switch < 150, "contact after {switch} ticks");
-    let tail = r.fz.len() / 2;
-    let m = mean(&r.fz[tail..]);
+    let m = mean(r.wrench[r.at(4.0)..].iter().map(|w| w[2]));
     assert!((m + 15.0).abs() < 2.0, "mean Fz {m}");
-}
-
-/// A time-varying scene: surface height and stiffness, an optional spring
-/// wall at `x = wall_x` (base frame) pushing towards −x, and the reference.
-/// A reference as a function of time and the initial pose.
-type ReferenceFn = Box<dyn Fn(f64, &Vector6<f64>) -> Vector6<f64>>;
-
-struct Scene {
-    stiffness: Box<dyn Fn(f64) -> f64>,
-    wall: Option<(f64, f64)>,
-    reference: ReferenceFn,
-}
-
-struct Trace {
-    t: Vec<f64>,
-    wrench: Vec<Vector6<f64>>,
-    x_error: Vec<f64>,
-    weights: Vec<SVector<f64, 5>>,
-}
-
-fn simulate(config: Config<7>, seconds: f64, scene: &Scene) -> Trace {
-    let ts = config.ts;
-    let mut q = config.posture.q0;
-    let mut qd = Q::zeros();
-    let mut ctl = controller(config);
-    let k0 = kin(&q, &qd);
-    let p0 = k0.pose_vector();
-    let height = k0.pose.position.z + 0.0017; // about −15 N at 8.6 kN/m
-    let mut tr = Trace {
-        t: vec![],
-        wrench: vec![],
-        x_error: vec![],
-        weights: vec![],
-    };
-    for i in 0..(seconds / ts) as usize {
-        let t = i as f64 * ts;
-        let k = kin(&q, &qd);
-        let mut w = surface_wrench(&k, height, (scene.stiffness)(t), 27.0);
-        if let Some((x_wall, k_wall)) = scene.wall {
-            let depth = k.pose.position.x - x_wall;
-            if depth > 0.0 {
-                let f =
-                    k.pose.rotation.matrix().transpose() * Vector3::new(-k_wall * depth, 0.0, 0.0);
-                w[0] += f.x;
-                w[1] += f.y;
-                w[2] += f.z;
-            }
-        }
-        let r = (scene.reference)(t, &p0);
-        let o = ctl
-            .step(&Input::new(q, qd, w, r))
-            .unwrap_or_else(|e| panic!("t = {t}: {e}"));
-        qd += o.qdd * ts;
-        q += qd * ts;
-        tr.t.push(t);
-        tr.wrench.push(w);
-        tr.x_error.push(r[0] - k.pose.position.x);
-        tr.weights.push(o.diagnostics.weights);
-    }
-    tr
-}
-
-fn hold(_: f64, p0: &Vector6<f64>) -> Vector6<f64> {
-    *p0
 }
 
 #[test]
@@ -420,21 +301,16 @@ fn a_wall_in_the_path_is_yielded_to_and_tracking_resumes_after_it() {
     // stays 3 s, and comes back (t = 7..10 s). Without yielding the wall
     // would push back with 2 kN/m × 20 mm = 40 N.
     let scene = Scene {
-        stiffness: Box::new(|_| 8600.0),
-        wall: None,
+        wall: Some((0.010, 2000.0)),
         reference: Box::new(|t, p0| {
             let s = ((t - 1.0) / 3.0).clamp(0.0, 1.0) - ((t - 7.0) / 3.0).clamp(0.0, 1.0);
             let mut r = *p0;
             r[0] += 0.03 * s;
             r
         }),
+        ..Scene::resting(0.0017)
     };
-    let x0 = kin(&in_contact().posture.q0, &Q::zeros()).pose.position.x;
-    let scene = Scene {
-        wall: Some((x0 + 0.010, 2000.0)),
-        ..scene
-    };
-    let tr = simulate(in_contact(), 14.0, &scene);
+    let tr = run(in_contact(), 14.0, &scene);
     let band = 0.02 * 0.06 * 0.069 * 2000.0 + 1.0;
     let worst = tr
         .wrench
@@ -451,13 +327,10 @@ fn a_wall_in_the_path_is_yielded_to_and_tracking_resumes_after_it() {
         "lateral force {worst} N beyond Fx,max + band"
     );
     // Back on the free surface the tool tracks again.
-    let late: Vec<f64> =
-        tr.t.iter()
-            .zip(&tr.x_error)
-            .filter(|(t, _)| **t > 12.0)
-            .map(|(_, e)| e.abs())
-            .collect();
-    let worst_late = late.iter().cloned().fold(0.0, f64::max);
+    let worst_late = tr.x_error[tr.at(12.0)..]
+        .iter()
+        .map(|e| e.abs())
+        .fold(0.0, f64::max);
     assert!(
         worst_late < 0.002,
         "tracking error after the wall {worst_late} m"
@@ -467,23 +340,26 @@ fn a_wall_in_the_path_is_yielded_to_and_tracking_resumes_after_it() {
 #[test]
 fn a_tenfold_stiffness_drop_raises_the_z_gain_and_the_force_holds() {
     let scene = Scene {
-        stiffness: Box::new(|t| if t < 5.0 { 8600.0 } else { 860.0 }),
-        wall: None,
-        reference: Box::new(hold),
+        stiffness: Box::new(|t| {
+            if t < 5.0 {
+                SURFACE_STIFFNESS
+            } else {
+                SURFACE_STIFFNESS / 10.0
+            }
+        }),
+        ..Scene::resting(0.0017)
     };
-    let tr = simulate(in_contact(), 25.0, &scene);
-    let at = |t: f64| tr.t.iter().position(|&x| x >= t).unwrap();
+    let tr = run(in_contact(), 25.0, &scene);
     // On this ideal plant the sliding mode chatters tick by tick, so W̄z
     // drifts down; the drop makes φ keep its sign longer and W̄z rises
     // until the surface is reached again.
-    let before = tr.weights[at(5.0)][0];
-    let peak = tr.weights[at(5.0)..at(8.0)]
+    let before = tr.weights[tr.at(5.0)][0];
+    let peak = tr.weights[tr.at(5.0)..tr.at(8.0)]
         .iter()
         .map(|w| w[0])
         .fold(0.0, f64::max);
     println!("W̄z at the drop {before:.4}, peak after it {peak:.4}");
     assert!(peak > before + 0.002, "W̄z did not rise: {before} -> {peak}");
-    let tail: Vec<f64> = tr.wrench[at(15.0)..].iter().map(|w| w[2]).collect();
-    let m = mean(&tail);
+    let m = mean(tr.wrench[tr.at(15.0)..].iter().map(|w| w[2]));
     assert!((m + 15.0).abs() < 1.0, "mean Fz after the drop {m}");
 }

@@ -2,6 +2,7 @@
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 pub mod counting_alloc;
+pub mod plant;
 pub mod random;
 
 use asmc_core::Chain;

@@ -1,0 +1,307 @@
+//! The classical admittance controller (CAC), the paper's baseline (§5),
+//! eqs. (39)–(44), with the home posture (38) below it.
+//!
+//! ```text
+//! Md ën + Cd ėn + Kd en = −ΔF                                       (39)
+//! Md Jn q̈c = ΔF + Kd en − (Cd Jn + Md J̇n) q̇ + Cd ṗn,ref + Md p̈n,ref  (44)
+//! ```
+//!
+//! in the tool frame: position control in x, y, γ (`Kd ≠ 0`), force control
+//! in z, α, β with equilibrium `Fz = Fz,ref`, `Fα = Fβ = 0`. `F` is the
+//! wrench of the environment on the tool (crate conventions), under which
+//! (39) is compliant as printed. Torques are in N·m: with the §7.1
+//! rotational gains that gives `ωn ≈ 5 rad/s`; in N·mm it diverges.
+//!
+//! ```
+//! # #[cfg(feature = "std")] {
+//! use asmc_core::admittance::{Admittance, AdmittanceConfig};
+//! use asmc_core::asmc::Input;
+//! use asmc_core::Chain;
+//! use nalgebra::{SVector, Vector6};
+//! let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/sawyer.urdf");
+//! let chain = Chain::<7>::from_urdf_file(urdf, "right_arm_base_link", "tool_tip")?;
+//! let config = AdmittanceConfig::paper();
+//! let q = config.posture.q0;
+//! let mut ctl = Admittance::new(chain, config)?;
+//! let pose = ctl.chain().kinematics(&q, &SVector::zeros())?.pose_vector();
+//! let out = ctl.step(&Input::new(q, SVector::zeros(), Vector6::new(0.0, 0.0, -10.0, 0.0, 0.0, 0.0), pose))?;
+//! assert!(out.qdd.iter().all(|v| v.is_finite()));
+//! # }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
+
+use crate::Chain;
+use crate::asmc::{
+    ConfigError, Diagnostics, Fault, Input, Output, Phase, Posture, Safety, check_input,
+    reference_derivatives, reference_pose, wrap_pose_difference,
+};
+use crate::constraints::{ContactTargets, LEVEL1_ROWS, constraint_values};
+use crate::hierarchy::{Hierarchy, RowMask};
+use crate::jacobian_error::with_jacobian_error;
+use crate::kinematics::{rpy_rate_matrix, rpy_rate_matrix_inverse};
+
+/// Parameters of [`Admittance`], SI units; [`AdmittanceConfig::paper`] holds
+/// §7.1.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AdmittanceConfig<const N: usize> {
+    /// Control period, s.
+    pub ts: f64,
+    /// `Fz,ref`, N (< 0: pressing).
+    pub fz_ref: f64,
+    /// `Md` (diagonal; kg and kg·m²), > 0.
+    pub md: [f64; 6],
+    /// `Cd` (diagonal; N·s/m and N·m·s/rad), ≥ 0.
+    pub cd: [f64; 6],
+    /// `Kd` (diagonal; N/m and N·m/rad), ≥ 0; z, α, β must be 0 (40).
+    pub kd: [f64; 6],
+    /// §7.3: ignore the x and y forces (pure position control there).
+    pub ignore_lateral_forces: bool,
+    /// Level 3, eq. (38).
+    pub posture: Posture<N>,
+    /// Absolute tolerance on singular values in the hierarchy.
+    pub tolerance: f64,
+    /// Relative Jacobian error `je` of eq. (45).
+    pub jacobian_error: f64,
+    /// Safety stops.
+    pub safety: Safety,
+    /// Only for the reported `σ` (same definitions as the ASMC's, so that
+    /// runs compare): `Fx,max`, `Fy,max`.
+    pub lateral_limits: [f64; 2],
+}
+
+impl AdmittanceConfig<7> {
+    /// §7.1 with the Sawyer's home posture.
+    pub fn paper() -> Self {
+        let s = crate::asmc::Config::paper();
+        Self {
+            ts: 0.02,
+            fz_ref: -15.0,
+            md: [37.0, 37.0, 48.0, 1.0, 1.0, 1.0],
+            cd: [187.0, 187.0, 240.0, 5.0, 5.0, 5.0],
+            kd: [250.0, 250.0, 0.0, 0.0, 0.0, 0.5],
+            ignore_lateral_forces: false,
+            posture: s.posture,
+            tolerance: s.tolerance,
+            jacobian_error: 0.0,
+            safety: s.safety,
+            lateral_limits: [s.targets.fx_max, s.targets.fy_max],
+        }
+    }
+}
+
+impl<const N: usize> AdmittanceConfig<N> {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let err = |field, expected, value| {
+            Err(ConfigError {
+                field,
+                expected,
+                value,
+            })
+        };
+        if !(self.ts.is_finite() && self.ts > 0.0) {
+            return err("ts", "finite and > 0", self.ts);
+        }
+        if !(self.fz_ref.is_finite() && self.fz_ref < 0.0) {
+            return err("fz_ref", "finite and < 0 (pressing)", self.fz_ref);
+        }
+        for i in 0..6 {
+            if !(self.md[i].is_finite() && self.md[i] > 0.0) {
+                return err("md", "finite and > 0", self.md[i]);
+            }
+            if !(self.cd[i].is_finite() && self.cd[i] >= 0.0) {
+                return err("cd", "finite and >= 0", self.cd[i]);
+            }
+            if !(self.kd[i].is_finite() && self.kd[i] >= 0.0) {
+                return err("kd", "finite and >= 0", self.kd[i]);
+            }
+        }
+        for i in [2, 3, 4] {
+            if self.kd[i] != 0.0 {
+                return err(
+                    "kd",
+                    "0 on z, alpha, beta (force-controlled, eq. 40)",
+                    self.kd[i],
+                );
+            }
+        }
+        if let Some(v) = self.posture.q0.iter().find(|v| !v.is_finite()) {
+            return err("posture.q0", "finite", *v);
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return err("tolerance", "finite and > 0", self.tolerance);
+        }
+        if !(self.jacobian_error.is_finite() && self.jacobian_error.abs() < 1.0) {
+            return err("jacobian_error", "finite, |je| < 1", self.jacobian_error);
+        }
+        Ok(())
+    }
+}
+
+/// The admittance controller for an arm of `N` joints: [`Admittance::new`],
+/// then [`Admittance::step`] every `Ts`. Same input and output as
+/// [`Asmc`](crate::asmc::Asmc).
+#[derive(Debug, Clone)]
+pub struct Admittance<const N: usize> {
+    chain: Chain<N>,
+    config: AdmittanceConfig<N>,
+    hierarchy: Hierarchy<N>,
+    /// `pref`, `ṗref` of the previous tick.
+    history: Option<(Vector6<f64>, Vector6<f64>)>,
+}
+
+impl<const N: usize> Admittance<N> {
+    /// A controller for `chain` with `config`, validated.
+    pub fn new(chain: Chain<N>, config: AdmittanceConfig<N>) -> Result<Self, ConfigError> {
+        config.validate()?;
+        let hierarchy = Hierarchy::new(config.tolerance).map_err(|_| ConfigError {
+            field: "tolerance",
+            expected: "finite and > 0",
+            value: config.tolerance,
+        })?;
+        Ok(Self {
+            chain,
+            config,
+            hierarchy,
+            history: None,
+        })
+    }
+
+    /// The kinematic chain.
+    pub fn chain(&self) -> &Chain<N> {
+        &self.chain
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &AdmittanceConfig<N> {
+        &self.config
+    }
+
+    /// Forget the reference history.
+    pub fn reset(&mut self) {
+        self.history = None;
+    }
+
+    /// One tick of (44) over level 3. On a [`Fault`] the state is unchanged.
+    ///
+    /// In the [`Diagnostics`], `sigma` uses the ASMC's definitions (so that
+    /// runs compare), `residual_level2` is the residual of (44) in tool axes
+    /// `x y z α β γ`, and `residual_level1` its rows z, α, β, x, y; the
+    /// sliding-mode fields (`phi`, weights, gains, band) are zero.
+    pub fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
+        let c = self.config;
+        check_input(input, &c.safety)?;
+        let k = self.chain.kinematics(&input.q, &input.qd)?;
+        let p = k.pose_vector();
+        let jn = if c.jacobian_error == 0.0 {
+            k.jacobian_tool
+        } else {
+            with_jacobian_error(&k.jacobian_tool, c.jacobian_error)
+        };
+
+        let (prev_p, prev_pd) = self
+            .history
+            .unwrap_or((reference_pose(&input.reference), Vector6::zeros()));
+        let (p_ref, pd_ref, pdd_ref) =
+            reference_derivatives(&input.reference, &prev_p, &prev_pd, c.ts);
+
+        // (L R)⁻¹ = blkdiag(Rᵀ, Rᵀ M): base-frame RPY rates → tool twist.
+        let r = *k.pose.rotation.matrix();
+        let m = rpy_rate_matrix(p[3], p[4]);
+        let to_tool = |x: &Vector6<f64>| -> Vector6<f64> {
+            let lin = r.transpose() * x.fixed_rows::<3>(0);
+            let ang = r.transpose() * (m * x.fixed_rows::<3>(3));
+            stack(&lin, &ang)
+        };
+        let e_n = to_tool(&wrap_pose_difference(&p_ref, &p));
+        // d/dt(L R) Jn q̇ = [ω × v; Ṁ⁻¹ ω] with [v; ω] = R Jn q̇ (base axes).
+        let twist = k.jacobian_base * input.qd;
+        let (v, w) = (
+            twist.fixed_rows::<3>(0).into_owned(),
+            twist.fixed_rows::<3>(3).into_owned(),
+        );
+        let rpy_rates = rpy_rate_matrix_inverse(p[3], p[4])? * w;
+        let m_inv_dot = m_inverse_rate(p[3], p[4], rpy_rates[0], rpy_rates[1])?;
+        let dlr = stack(&w.cross(&v), &(m_inv_dot * w));
+        let mut pd_n = to_tool(&pd_ref);
+        let mut pdd_n = to_tool(&(pdd_ref - dlr));
+        for i in [2, 3, 4] {
+            pd_n[i] = 0.0; // (41)
+            pdd_n[i] = 0.0; // (42)
+        }
+        let mut delta_f = input.wrench; // (43)
+        delta_f[2] -= c.fz_ref;
+        if c.ignore_lateral_forces {
+            delta_f[0] = 0.0;
+            delta_f[1] = 0.0;
+        }
+        let jn_qd = jn * input.qd;
+        let b1 = Vector6::from_fn(|i, _| {
+            delta_f[i] + c.kd[i] * e_n[i] - c.cd[i] * jn_qd[i] - c.md[i] * k.jdot_qdot_tool[i]
+                + c.cd[i] * pd_n[i]
+                + c.md[i] * pdd_n[i]
+        });
+        let a1 = SMatrix::<f64, 6, N>::from_fn(|i, j| c.md[i] * jn[(i, j)]);
+        let b3 = -input.qd * c.posture.kv + (c.posture.q0 - input.q) * c.posture.kp;
+
+        let h = &mut self.hierarchy;
+        h.reset();
+        let l1 = h.add_task(&a1, &b1, RowMask::ALL)?;
+        let l3 = h.add_identity_task(&b3)?;
+        let qdd = h.solution();
+        if let Some(index) = qdd.iter().position(|v| !v.is_finite()) {
+            return Err(Fault::NonFinite {
+                field: "qdd",
+                index,
+            });
+        }
+        self.history = Some((p_ref, pd_ref));
+
+        let targets = ContactTargets {
+            fz_ref: c.fz_ref,
+            fx_max: c.lateral_limits[0],
+            fy_max: c.lateral_limits[1],
+            k: [0.0; LEVEL1_ROWS],
+        };
+        let values = constraint_values(&input.wrench, &Vector6::zeros(), &targets);
+        Ok(Output {
+            qdd,
+            diagnostics: Diagnostics {
+                phase: Phase::Contact,
+                sigma: values.sigma,
+                phi: values.phi,
+                active: RowMask::NONE,
+                weights: SVector::zeros(),
+                gains: SVector::zeros(),
+                band_per_stiffness: SVector::zeros(),
+                rank_level1: l1.rank,
+                residual_level1: SVector::from_fn(|i, _| l1.residual[[2, 3, 4, 0, 1][i]]),
+                residual_level2: l1.residual,
+                residual_level3: l3.residual,
+                contributions: [l1.contribution, SVector::zeros(), l3.contribution],
+                pose: p,
+                pose_error: wrap_pose_difference(&p_ref, &p),
+            },
+        })
+    }
+}
+
+/// `d/dt M(α, β)⁻¹` for RPY rates `α̇, β̇`, by a central difference of the
+/// closed-form inverse (exact to ~1e-10).
+fn m_inverse_rate(
+    alpha: f64,
+    beta: f64,
+    alpha_dot: f64,
+    beta_dot: f64,
+) -> Result<Matrix3<f64>, Fault> {
+    let h = 1e-6;
+    let plus = rpy_rate_matrix_inverse(alpha + h * alpha_dot, beta + h * beta_dot)?;
+    let minus = rpy_rate_matrix_inverse(alpha - h * alpha_dot, beta - h * beta_dot)?;
+    Ok((plus - minus) / (2.0 * h))
+}
+
+fn stack(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(a[0], a[1], a[2], b[0], b[1], b[2])
+}
