@@ -363,3 +363,14 @@ fn a_tenfold_stiffness_drop_raises_the_z_gain_and_the_force_holds() {
     let m = mean(tr.wrench[tr.at(15.0)..].iter().map(|w| w[2]));
     assert!((m + 15.0).abs() < 1.0, "mean Fz after the drop {m}");
 }
+
+/// §7.4: with a 15 % Jacobian error (45) the ASMC still holds the force.
+#[test]
+fn the_force_holds_with_a_fifteen_percent_jacobian_error() {
+    let mut c = in_contact();
+    c.jacobian_error = 0.15;
+    let r = run(c, 10.0, &Scene::resting(0.0006));
+    let m = mean(r.wrench[r.at(5.0)..].iter().map(|w| w[2]));
+    println!("je = 15 %: mean Fz {m:.3} N");
+    assert!((m + 15.0).abs() < 1.0, "mean Fz {m}");
+}
