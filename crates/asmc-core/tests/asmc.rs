@@ -374,3 +374,72 @@ fn the_force_holds_with_a_fifteen_percent_jacobian_error() {
     println!("je = 15 %: mean Fz {m:.3} N");
     assert!((m + 15.0).abs() < 1.0, "mean Fz {m}");
 }
+
+/// The backward-difference rate term amplifies tick-to-tick noise about
+/// 1 + 2K/Ts ≈ 16 times: ±1.5 N of chatter in Fx (far below Fx,max = 20 N)
+/// switches the inequality on by itself. The optional low-pass on Ḟ stops
+/// that.
+#[test]
+fn chatter_switches_the_inequality_on_unless_the_rate_is_filtered() {
+    let active_ticks = |filter: Option<f64>| {
+        let mut c = in_contact();
+        c.rate_filter_hz = filter;
+        let q0 = c.posture.q0;
+        let mut ctl = controller(c);
+        let p = kin(&q0, &Q::zeros()).pose_vector();
+        (0..200)
+            .filter(|i| {
+                let fx = 1.5 * if i % 2 == 0 { 1.0 } else { -1.0 };
+                let w = Vector6::new(fx, 0.0, -15.0, 0.0, 0.0, 0.0);
+                let out = ctl.step(&Input::new(q0, Q::zeros(), w, p)).unwrap();
+                out.diagnostics.active.contains(3)
+            })
+            .count()
+    };
+    let raw = active_ticks(None);
+    let filtered = active_ticks(Some(2.0));
+    println!("inequality x active: {raw} ticks raw, {filtered} filtered");
+    assert!(
+        raw > 50,
+        "the paper's rate term should chatter the row on ({raw} ticks)"
+    );
+    assert_eq!(filtered, 0);
+}
+
+#[test]
+fn a_trajectory_reference_and_the_error_bound() {
+    let config = in_contact();
+    let q0 = config.posture.q0;
+    let p = kin(&q0, &Q::zeros()).pose_vector();
+    let w = Vector6::new(0.0, 0.0, -15.0, 0.0, 0.0, 0.0);
+    // A held pose, given as a trajectory with zero rates, is the pose
+    // reference (whose differences are zero after the first tick).
+    let mut a = controller(config);
+    let mut b = controller(config);
+    let traj = Reference::Trajectory {
+        pose: p,
+        velocity: Vector6::zeros(),
+        acceleration: Vector6::zeros(),
+    };
+    for _ in 0..3 {
+        let x = a.step(&Input::new(q0, Q::zeros(), w, p)).unwrap();
+        let y = b
+            .step(&Input {
+                reference: traj,
+                ..Input::new(q0, Q::zeros(), w, p)
+            })
+            .unwrap();
+        assert_eq!(x.qdd, y.qdd);
+    }
+    // A reference 20 cm away is fed to level 2 as 5 cm (the bound).
+    let mut far = p;
+    far[0] += 0.2;
+    let out = controller(config)
+        .step(&Input::new(q0, Q::zeros(), w, far))
+        .unwrap();
+    let e = out.diagnostics.pose_error;
+    assert!(
+        (e.fixed_rows::<3>(0).norm() - config.tracking.max_position_error).abs() < 1e-12,
+        "{e:?}"
+    );
+}
