@@ -616,19 +616,18 @@ impl<const N: usize> Asmc<N> {
         // Kinematics (lines 2–3), with the Jacobian error of (45) if asked.
         let k = self.chain.kinematics(&input.q, &input.qd)?;
         let p = k.pose_vector();
-        let jn = if c.jacobian_error == 0.0 {
-            k.jacobian_tool
+        let (jn, j) = if c.jacobian_error == 0.0 {
+            (k.jacobian_tool, k.analytic_jacobian()?)
         } else {
-            with_jacobian_error(&k.jacobian_tool, c.jacobian_error)
+            let jn = with_jacobian_error(&k.jacobian_tool, c.jacobian_error);
+            let r = k.pose.rotation.matrix();
+            let mut jb = SMatrix::<f64, 6, N>::zeros();
+            jb.fixed_rows_mut::<3>(0)
+                .copy_from(&(r * jn.fixed_rows::<3>(0)));
+            jb.fixed_rows_mut::<3>(3)
+                .copy_from(&(r * jn.fixed_rows::<3>(3)));
+            (jn, k.rpy_map()? * jb) // J = L R Jn,e, eqs. (4), (45)
         };
-        let l = k.rpy_map()?;
-        let r = k.pose.rotation.matrix();
-        let mut jb = SMatrix::<f64, 6, N>::zeros();
-        jb.fixed_rows_mut::<3>(0)
-            .copy_from(&(r * jn.fixed_rows::<3>(0)));
-        jb.fixed_rows_mut::<3>(3)
-            .copy_from(&(r * jn.fixed_rows::<3>(3)));
-        let j = l * jb; // J = L R Jn, eq. (4)
 
         // Reference history (lines 4–5), started from the first reference.
         let prev = self.history.unwrap_or(History {

@@ -4,7 +4,7 @@ use nalgebra::{IsometryMatrix3, Matrix3, SMatrix, SVector, Vector3, Vector6};
 
 use super::joint::{Joint, JointKind, is_finite_isometry};
 use super::pose::Pose;
-use super::rpy::rpy_rate_matrix_inverse;
+use super::rpy::{RPY_SINGULARITY_COS, rpy_rate_matrix_inverse};
 use crate::{ChainError, KinematicsError, Name};
 
 /// A serial kinematic chain of `N` moving joints between a base link and a
@@ -65,6 +65,31 @@ pub struct Kinematics<const N: usize> {
 }
 
 impl<const N: usize> Kinematics<N> {
+    /// `M(α, β)⁻¹` with `sin`, `cos` of `α, β` read off `⁰Rₙ` (no
+    /// trigonometry): `sβ = R₀₂`, `cβ = hypot(R₀₀, R₀₁)`,
+    /// `sα = −R₁₂/cβ`, `cα = R₂₂/cβ`.
+    fn rpy_rate_inverse(&self) -> Result<Matrix3<f64>, KinematicsError> {
+        let r = self.pose.rotation.matrix();
+        let cb = libm::hypot(r[(0, 0)], r[(0, 1)]);
+        if !(cb >= RPY_SINGULARITY_COS) {
+            // Also the NaN case; same error as the angle-based inverse.
+            return rpy_rate_matrix_inverse(self.rpy[0], self.rpy[1]);
+        }
+        let (sb, sa, ca) = (r[(0, 2)], -r[(1, 2)] / cb, r[(2, 2)] / cb);
+        let tb = sb / cb;
+        Ok(Matrix3::new(
+            1.0,
+            sa * tb,
+            -ca * tb,
+            0.0,
+            ca,
+            sa,
+            0.0,
+            -sa / cb,
+            ca / cb,
+        ))
+    }
+
     /// The paper's pose vector `p = [x y z α β γ]` (m, rad).
     pub fn pose_vector(&self) -> Vector6<f64> {
         let x = &self.pose.position;
@@ -75,7 +100,7 @@ impl<const N: usize> Kinematics<N> {
     /// `L = blkdiag(I₃, M(α, β)⁻¹)` of eq. (4), or
     /// [`KinematicsError::RpySingular`] near `cos β = 0`.
     pub fn rpy_map(&self) -> Result<SMatrix<f64, 6, 6>, KinematicsError> {
-        let m_inv = rpy_rate_matrix_inverse(self.rpy[0], self.rpy[1])?;
+        let m_inv = self.rpy_rate_inverse()?;
         let mut l = SMatrix::<f64, 6, 6>::identity();
         l.fixed_view_mut::<3, 3>(3, 3).copy_from(&m_inv);
         Ok(l)
@@ -86,7 +111,7 @@ impl<const N: usize> Kinematics<N> {
     /// `|cos β| <` [`RPY_SINGULARITY_COS`](super::RPY_SINGULARITY_COS).
     pub fn analytic_jacobian(&self) -> Result<SMatrix<f64, 6, N>, KinematicsError> {
         // R Jn = J₀, so J = L J₀: rows 0–2 unchanged, rows 3–5 mapped by M⁻¹.
-        let m_inv = rpy_rate_matrix_inverse(self.rpy[0], self.rpy[1])?;
+        let m_inv = self.rpy_rate_inverse()?;
         let mut j = self.jacobian_base;
         let ang = m_inv * self.jacobian_base.fixed_rows::<3>(3);
         j.fixed_rows_mut::<3>(3).copy_from(&ang);
@@ -192,7 +217,7 @@ impl<const N: usize> Chain<N> {
             let joint = &self.joints[k];
             t *= joint.transform(q[k]);
             let o = t.translation.vector;
-            let z = t.rotation * joint.axis.into_inner();
+            let z = t.rotation * joint.axis.into_inner(); // column 2 for z axes
             let mut v = v_prev + w.cross(&(o - o_prev));
             match joint.kind {
                 JointKind::Revolute => w += z * qd[k],

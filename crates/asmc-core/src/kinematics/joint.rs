@@ -1,6 +1,6 @@
 //! Moving joints of a serial chain.
 
-use nalgebra::{IsometryMatrix3, Rotation3, Translation3, Unit, Vector3};
+use nalgebra::{IsometryMatrix3, Matrix3, Rotation3, Translation3, Unit, Vector3};
 
 use crate::{ChainError, Name};
 
@@ -109,6 +109,21 @@ impl Joint {
     #[inline]
     pub fn transform(&self, q: f64) -> IsometryMatrix3<f64> {
         match self.kind {
+            JointKind::Revolute if self.axis.into_inner() == Vector3::z() => {
+                // origin · Rz(q), column by column: [c r₀ + s r₁, c r₁ − s r₀, r₂].
+                let (s, c) = libm::sincos(q);
+                let o = self.origin.rotation.matrix();
+                let (r0, r1) = (o.column(0), o.column(1));
+                let m = Matrix3::from_columns(&[
+                    r0 * c + r1 * s,
+                    r1 * c - r0 * s,
+                    o.column(2).into_owned(),
+                ]);
+                IsometryMatrix3::from_parts(
+                    self.origin.translation,
+                    Rotation3::from_matrix_unchecked(m),
+                )
+            }
             JointKind::Revolute => {
                 let r = Rotation3::from_axis_angle(&self.axis, q);
                 IsometryMatrix3::from_parts(self.origin.translation, self.origin.rotation * r)
