@@ -71,7 +71,7 @@ impl<const N: usize> Kinematics<N> {
     fn rpy_rate_inverse(&self) -> Result<Matrix3<f64>, KinematicsError> {
         let r = self.pose.rotation.matrix();
         let cb = libm::hypot(r[(0, 0)], r[(0, 1)]);
-        if !(cb >= RPY_SINGULARITY_COS) {
+        if cb < RPY_SINGULARITY_COS || cb.is_nan() {
             // Also the NaN case; same error as the angle-based inverse.
             return rpy_rate_matrix_inverse(self.rpy[0], self.rpy[1]);
         }
