@@ -1,0 +1,53 @@
+"""Cost of one `Asmc.step` called from Python, argument conversion included,
+beside a no-op call into the extension and the NumPy reference tick of the
+tests, in one run.
+
+    python3 benches/python_step.py
+"""
+
+from __future__ import annotations
+
+import sys
+import timeit
+from pathlib import Path
+
+import numpy as np
+
+import asmc
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+import mujoco  # noqa: E402
+
+import mujoco_reference as ref  # noqa: E402
+from test_reference_tick import Kin, NumpyAsmc  # noqa: E402
+
+
+def median_us(fn, number: int, repeat: int = 7) -> float:
+    return float(np.median(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6)
+
+
+def main() -> None:
+    chain = asmc.Chain.from_urdf(str(ref.URDF), "right_arm_base_link", "tool_tip")
+    cfg = asmc.AsmcConfig.sawyer()
+    cfg["approach.enabled"] = False
+    ctl = asmc.Asmc(chain, cfg)
+    q = np.array(cfg["posture.q0"])
+    qd = np.zeros(7)
+    f = np.array([1.0, -2.0, -14.0, 0.02, -0.01, 0.0])
+    p = chain.kinematics(q).pose_vector
+    model, site = ref.load_model()
+    data = mujoco.MjData(model)
+    np_ctl = NumpyAsmc(cfg.to_dict())
+
+    step = median_us(lambda: ctl.step(q, qd, f, p), 20000)
+    noop = median_us(lambda: chain.dof, 200000)
+    reference = median_us(lambda: np_ctl.step(Kin(model, data, site, q, qd), q, qd, f, p), 500)
+    print(f"Asmc.step from Python:            {step:8.2f} us")
+    print(f"no-op call into the extension:    {noop:8.2f} us")
+    print(f"NumPy reference tick (+ MuJoCo):  {reference:8.2f} us")
+
+
+if __name__ == "__main__":
+    main()

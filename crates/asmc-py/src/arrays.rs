@@ -1,0 +1,111 @@
+//! numpy ↔ nalgebra conversions with the checks the bindings promise: a
+//! float64 array of the right shape with finite values, else `ValueError`
+//! naming the argument and the expected shape.
+
+use nalgebra::{SMatrix, SVector};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+fn describe(obj: &Bound<'_, PyAny>) -> String {
+    match obj.cast::<PyUntypedArray>() {
+        Ok(a) => format!("an array of dtype {} and shape {:?}", a.dtype(), a.shape()),
+        Err(_) => format!(
+            "a {}",
+            obj.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_else(|_| "?".into())
+        ),
+    }
+}
+
+/// A float64 array of shape `(L,)` with finite values.
+pub fn vector<const L: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, L>> {
+    let bad = || {
+        PyValueError::new_err(format!(
+            "{name}: expected a float64 array of shape ({L},), got {}",
+            describe(obj)
+        ))
+    };
+    let arr = obj.cast::<PyArray1<f64>>().map_err(|_| bad())?;
+    let ro = arr.try_readonly().map_err(|_| bad())?;
+    if ro.len() != L {
+        return Err(bad());
+    }
+    let mut out = SVector::<f64, L>::zeros();
+    for (i, v) in ro.as_array().iter().enumerate() {
+        if !v.is_finite() {
+            return Err(PyValueError::new_err(format!(
+                "{name}[{i}] is {v}: every element must be finite"
+            )));
+        }
+        out[i] = *v;
+    }
+    Ok(out)
+}
+
+/// A float64 array of shape `(R, C)` with finite values.
+pub fn matrix<const R: usize, const C: usize>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<SMatrix<f64, R, C>> {
+    let (rows, cols, data) = matrix_any(obj, name)?;
+    if rows != R || cols != C {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected shape ({R}, {C}), got ({rows}, {cols})"
+        )));
+    }
+    Ok(SMatrix::from_row_slice(&data))
+}
+
+/// Any 2-D float64 array with finite values, as `(rows, cols, row-major data)`.
+pub fn matrix_any(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<(usize, usize, Vec<f64>)> {
+    let bad = || {
+        PyValueError::new_err(format!(
+            "{name}: expected a 2-D float64 array, got {}",
+            describe(obj)
+        ))
+    };
+    let arr = obj.cast::<PyArray2<f64>>().map_err(|_| bad())?;
+    let ro = arr.try_readonly().map_err(|_| bad())?;
+    let view = ro.as_array();
+    let (rows, cols) = view.dim();
+    let mut data = Vec::with_capacity(rows * cols);
+    for ((i, j), v) in view.indexed_iter() {
+        if !v.is_finite() {
+            return Err(PyValueError::new_err(format!(
+                "{name}[{i}, {j}] is {v}: every element must be finite"
+            )));
+        }
+        data.push(*v);
+    }
+    Ok((rows, cols, data))
+}
+
+/// Row-major `rows × cols` data transposed.
+pub fn transpose(rows: usize, cols: usize, data: &[f64]) -> Vec<f64> {
+    (0..cols)
+        .flat_map(|j| (0..rows).map(move |i| data[i * cols + j]))
+        .collect()
+}
+
+/// A new float64 array from a vector.
+pub fn vector_out<'py, const L: usize>(
+    py: Python<'py>,
+    v: &SVector<f64, L>,
+) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v.as_slice())
+}
+
+/// A new (R, C) float64 array from a matrix.
+pub fn matrix_out<'py, const R: usize, const C: usize>(
+    py: Python<'py>,
+    m: &SMatrix<f64, R, C>,
+) -> Bound<'py, PyArray2<f64>> {
+    let rows: Vec<Vec<f64>> = (0..R).map(|i| m.row(i).iter().copied().collect()).collect();
+    match PyArray2::from_vec2(py, &rows) {
+        Ok(a) => a,
+        Err(_) => PyArray2::zeros(py, [R, C], false),
+    }
+}

@@ -1,0 +1,404 @@
+//! The controllers' configurations as Python objects: `paper()` defaults,
+//! every field readable and writable by its dotted key
+//! (`config["tracking.kv"] = 4.0`), to and from a plain nested dict, and
+//! validated on every change (a `ValueError` names the bad field).
+
+use asmc_core::admittance::AdmittanceConfig as CoreAdmittanceConfig;
+use asmc_core::asmc::{Config as CoreConfig, NormalRows};
+use asmc_core::gains::GainMode;
+use nalgebra::SVector;
+use pyo3::exceptions::{PyKeyError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::N;
+
+fn float(v: &Bound<'_, PyAny>, key: &str) -> PyResult<f64> {
+    v.extract::<f64>()
+        .map_err(|_| PyValueError::new_err(format!("{key}: expected a number")))
+}
+
+fn floats<const L: usize>(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[f64; L]> {
+    let list: Vec<f64> = v
+        .extract()
+        .map_err(|_| PyValueError::new_err(format!("{key}: expected a sequence of {L} numbers")))?;
+    list.try_into().map_err(|l: Vec<f64>| {
+        PyValueError::new_err(format!("{key}: expected {L} numbers, got {}", l.len()))
+    })
+}
+
+fn boolean(v: &Bound<'_, PyAny>, key: &str) -> PyResult<bool> {
+    v.extract::<bool>()
+        .map_err(|_| PyValueError::new_err(format!("{key}: expected a bool")))
+}
+
+/// Nested dicts → `(dotted key, value)` pairs; lists stay values.
+fn flatten<'py>(
+    prefix: &str,
+    d: &Bound<'py, PyDict>,
+    out: &mut Vec<(String, Bound<'py, PyAny>)>,
+) -> PyResult<()> {
+    for (k, v) in d.iter() {
+        let k: String = k
+            .extract()
+            .map_err(|_| PyValueError::new_err("config keys must be strings"))?;
+        let key = if prefix.is_empty() {
+            k
+        } else {
+            format!("{prefix}.{k}")
+        };
+        match v.cast::<PyDict>() {
+            Ok(sub) => flatten(&key, sub, out)?,
+            Err(_) => out.push((key, v)),
+        }
+    }
+    Ok(())
+}
+
+/// The value at a dotted key of a nested dict.
+fn lookup<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+    let mut cur: Bound<'py, PyAny> = d.clone().into_any();
+    for part in key.split('.') {
+        let dict = cur
+            .cast::<PyDict>()
+            .map_err(|_| PyKeyError::new_err(key.to_owned()))?
+            .clone();
+        cur = dict
+            .get_item(part)?
+            .ok_or_else(|| PyKeyError::new_err(key.to_owned()))?;
+    }
+    Ok(cur)
+}
+
+fn gain_mode_dict<'py>(py: Python<'py>, m: &GainMode) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    match m {
+        GainMode::Fixed => d.set_item("mode", "fixed")?,
+        GainMode::Adaptive { mu, window } => {
+            d.set_item("mode", "adaptive")?;
+            d.set_item("mu", mu)?;
+            d.set_item("window", window)?;
+        }
+    }
+    Ok(d)
+}
+
+fn gain_modes(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[GainMode; 5]> {
+    let list = v
+        .cast::<PyList>()
+        .map_err(|_| PyValueError::new_err(format!("{key}: expected a list of 5 dicts")))?;
+    if list.len() != 5 {
+        return Err(PyValueError::new_err(format!(
+            "{key}: expected 5 entries, got {}",
+            list.len()
+        )));
+    }
+    let mut out = [GainMode::Fixed; 5];
+    for (i, item) in list.iter().enumerate() {
+        let d = item
+            .cast::<PyDict>()
+            .map_err(|_| PyValueError::new_err(format!("{key}[{i}]: expected a dict")))?;
+        let mode: String = d
+            .get_item("mode")?
+            .ok_or_else(|| PyValueError::new_err(format!("{key}[{i}]: missing 'mode'")))?
+            .extract()?;
+        out[i] = match mode.as_str() {
+            "fixed" => GainMode::Fixed,
+            "adaptive" => GainMode::Adaptive {
+                mu: match d.get_item("mu")? {
+                    Some(v) => float(&v, &format!("{key}[{i}].mu"))?,
+                    None => 0.02,
+                },
+                window: match d.get_item("window")? {
+                    Some(v) => v.extract().map_err(|_| {
+                        PyValueError::new_err(format!("{key}[{i}].window: expected an int"))
+                    })?,
+                    None => 1,
+                },
+            },
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "{key}[{i}].mode: 'fixed' or 'adaptive', not {other:?}"
+                )));
+            }
+        };
+        for k in d.keys() {
+            let k: String = k.extract()?;
+            if !["mode", "mu", "window"].contains(&k.as_str()) {
+                return Err(PyValueError::new_err(format!(
+                    "{key}[{i}]: unknown key {k:?}"
+                )));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Configuration of [`Asmc`](crate::Asmc): the fields of the Rust
+/// `asmc_core::asmc::Config`, SI units.
+#[pyclass(module = "asmc._core")]
+#[derive(Clone)]
+pub struct AsmcConfig {
+    pub(crate) inner: CoreConfig<N>,
+}
+
+impl AsmcConfig {
+    fn set(c: &mut CoreConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        match key {
+            "ts" => c.ts = float(v, key)?,
+            "targets.fz_ref" => c.targets.fz_ref = float(v, key)?,
+            "targets.fx_max" => c.targets.fx_max = float(v, key)?,
+            "targets.fy_max" => c.targets.fy_max = float(v, key)?,
+            "targets.k" => c.targets.k = floats::<5>(v, key)?,
+            "u_plus" => c.u_plus = float(v, key)?,
+            "weights" => c.weights = floats::<5>(v, key)?,
+            "gain_modes" => c.gain_modes = gain_modes(v, key)?,
+            "tracking.kv" => c.tracking.kv = float(v, key)?,
+            "tracking.kp" => c.tracking.kp = float(v, key)?,
+            "tracking.u_plus" => c.tracking.u_plus = float(v, key)?,
+            "tracking.normal_rows" => {
+                let s: String = v
+                    .extract()
+                    .map_err(|_| PyValueError::new_err(format!("{key}: expected a string")))?;
+                c.tracking.normal_rows = match s.as_str() {
+                    "zero_error" => NormalRows::ZeroError,
+                    "masked" => NormalRows::Masked,
+                    other => {
+                        return Err(PyValueError::new_err(format!(
+                            "{key}: 'zero_error' or 'masked', not {other:?}"
+                        )));
+                    }
+                }
+            }
+            "tracking.max_position_error" => c.tracking.max_position_error = float(v, key)?,
+            "tracking.max_angle_error" => c.tracking.max_angle_error = float(v, key)?,
+            "posture.kv" => c.posture.kv = float(v, key)?,
+            "posture.kp" => c.posture.kp = float(v, key)?,
+            "posture.q0" => c.posture.q0 = SVector::from(floats::<N>(v, key)?),
+            "tolerance" => c.tolerance = float(v, key)?,
+            "rate_filter_hz" => {
+                c.rate_filter_hz = if v.is_none() {
+                    None
+                } else {
+                    Some(float(v, key)?)
+                }
+            }
+            "jacobian_error" => c.jacobian_error = float(v, key)?,
+            "approach.enabled" => c.approach.enabled = boolean(v, key)?,
+            "approach.speed" => c.approach.speed = float(v, key)?,
+            "approach.switch_force" => c.approach.switch_force = float(v, key)?,
+            "approach.gain" => c.approach.gain = float(v, key)?,
+            "safety.max_normal_force" => c.safety.max_normal_force = float(v, key)?,
+            "safety.max_lateral_force" => c.safety.max_lateral_force = float(v, key)?,
+            "safety.min_singular_value" => c.safety.min_singular_value = float(v, key)?,
+            _ => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
+        }
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl AsmcConfig {
+    /// §6.1 as printed (orientation weights 16: unstable in simulation).
+    #[staticmethod]
+    fn paper() -> Self {
+        Self {
+            inner: CoreConfig::paper(),
+        }
+    }
+
+    /// §6.1 with orientation weights 0.3: the values that run.
+    #[staticmethod]
+    fn sawyer() -> Self {
+        Self {
+            inner: CoreConfig::sawyer(),
+        }
+    }
+
+    /// `sawyer()` with the entries of a (nested) dict applied; unknown keys
+    /// and bad values raise ValueError naming them.
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut c = CoreConfig::sawyer();
+        let mut items = Vec::new();
+        flatten("", d, &mut items)?;
+        for (k, v) in &items {
+            Self::set(&mut c, k, v)?;
+        }
+        c.validate()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Self { inner: c })
+    }
+
+    /// Every field as a nested dict of plain Python values.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = &self.inner;
+        let d = PyDict::new(py);
+        d.set_item("ts", c.ts)?;
+        let t = PyDict::new(py);
+        t.set_item("fz_ref", c.targets.fz_ref)?;
+        t.set_item("fx_max", c.targets.fx_max)?;
+        t.set_item("fy_max", c.targets.fy_max)?;
+        t.set_item("k", c.targets.k.to_vec())?;
+        d.set_item("targets", t)?;
+        d.set_item("u_plus", c.u_plus)?;
+        d.set_item("weights", c.weights.to_vec())?;
+        let modes = PyList::empty(py);
+        for m in &c.gain_modes {
+            modes.append(gain_mode_dict(py, m)?)?;
+        }
+        d.set_item("gain_modes", modes)?;
+        let tr = PyDict::new(py);
+        tr.set_item("kv", c.tracking.kv)?;
+        tr.set_item("kp", c.tracking.kp)?;
+        tr.set_item("u_plus", c.tracking.u_plus)?;
+        tr.set_item(
+            "normal_rows",
+            match c.tracking.normal_rows {
+                NormalRows::ZeroError => "zero_error",
+                NormalRows::Masked => "masked",
+            },
+        )?;
+        tr.set_item("max_position_error", c.tracking.max_position_error)?;
+        tr.set_item("max_angle_error", c.tracking.max_angle_error)?;
+        d.set_item("tracking", tr)?;
+        let p = PyDict::new(py);
+        p.set_item("kv", c.posture.kv)?;
+        p.set_item("kp", c.posture.kp)?;
+        p.set_item("q0", c.posture.q0.as_slice().to_vec())?;
+        d.set_item("posture", p)?;
+        d.set_item("tolerance", c.tolerance)?;
+        d.set_item("rate_filter_hz", c.rate_filter_hz)?;
+        d.set_item("jacobian_error", c.jacobian_error)?;
+        let a = PyDict::new(py);
+        a.set_item("enabled", c.approach.enabled)?;
+        a.set_item("speed", c.approach.speed)?;
+        a.set_item("switch_force", c.approach.switch_force)?;
+        a.set_item("gain", c.approach.gain)?;
+        d.set_item("approach", a)?;
+        let s = PyDict::new(py);
+        s.set_item("max_normal_force", c.safety.max_normal_force)?;
+        s.set_item("max_lateral_force", c.safety.max_lateral_force)?;
+        s.set_item("min_singular_value", c.safety.min_singular_value)?;
+        d.set_item("safety", s)?;
+        Ok(d)
+    }
+
+    /// The field at a dotted key (`"tracking.kv"`).
+    fn __getitem__<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        lookup(&self.to_dict(py)?, key)
+    }
+
+    /// Set the field at a dotted key; the config is validated and left
+    /// unchanged if the new value is bad.
+    fn __setitem__(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let mut c = self.inner;
+        Self::set(&mut c, key, value)?;
+        c.validate()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        self.inner = c;
+        Ok(())
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!("AsmcConfig({})", self.to_dict(py)?.repr()?))
+    }
+}
+
+/// Configuration of [`Admittance`](crate::Admittance) (Rust
+/// `asmc_core::admittance::AdmittanceConfig`), SI units, torques in N·m.
+#[pyclass(module = "asmc._core")]
+#[derive(Clone)]
+pub struct AdmittanceConfig {
+    pub(crate) inner: CoreAdmittanceConfig<N>,
+}
+
+impl AdmittanceConfig {
+    fn set(c: &mut CoreAdmittanceConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        match key {
+            "ts" => c.ts = float(v, key)?,
+            "fz_ref" => c.fz_ref = float(v, key)?,
+            "md" => c.md = floats::<6>(v, key)?,
+            "cd" => c.cd = floats::<6>(v, key)?,
+            "kd" => c.kd = floats::<6>(v, key)?,
+            "ignore_lateral_forces" => c.ignore_lateral_forces = boolean(v, key)?,
+            "posture.kv" => c.posture.kv = float(v, key)?,
+            "posture.kp" => c.posture.kp = float(v, key)?,
+            "posture.q0" => c.posture.q0 = SVector::from(floats::<N>(v, key)?),
+            "tolerance" => c.tolerance = float(v, key)?,
+            "jacobian_error" => c.jacobian_error = float(v, key)?,
+            "safety.max_normal_force" => c.safety.max_normal_force = float(v, key)?,
+            "safety.max_lateral_force" => c.safety.max_lateral_force = float(v, key)?,
+            "safety.min_singular_value" => c.safety.min_singular_value = float(v, key)?,
+            "lateral_limits" => c.lateral_limits = floats::<2>(v, key)?,
+            _ => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
+        }
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl AdmittanceConfig {
+    /// §7.1.
+    #[staticmethod]
+    fn paper() -> Self {
+        Self {
+            inner: CoreAdmittanceConfig::paper(),
+        }
+    }
+
+    /// `paper()` with the entries of a (nested) dict applied.
+    #[staticmethod]
+    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut c = CoreAdmittanceConfig::paper();
+        let mut items = Vec::new();
+        flatten("", d, &mut items)?;
+        for (k, v) in &items {
+            Self::set(&mut c, k, v)?;
+        }
+        c.validate()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Self { inner: c })
+    }
+
+    /// Every field as a nested dict.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = &self.inner;
+        let d = PyDict::new(py);
+        d.set_item("ts", c.ts)?;
+        d.set_item("fz_ref", c.fz_ref)?;
+        d.set_item("md", c.md.to_vec())?;
+        d.set_item("cd", c.cd.to_vec())?;
+        d.set_item("kd", c.kd.to_vec())?;
+        d.set_item("ignore_lateral_forces", c.ignore_lateral_forces)?;
+        let p = PyDict::new(py);
+        p.set_item("kv", c.posture.kv)?;
+        p.set_item("kp", c.posture.kp)?;
+        p.set_item("q0", c.posture.q0.as_slice().to_vec())?;
+        d.set_item("posture", p)?;
+        d.set_item("tolerance", c.tolerance)?;
+        d.set_item("jacobian_error", c.jacobian_error)?;
+        let s = PyDict::new(py);
+        s.set_item("max_normal_force", c.safety.max_normal_force)?;
+        s.set_item("max_lateral_force", c.safety.max_lateral_force)?;
+        s.set_item("min_singular_value", c.safety.min_singular_value)?;
+        d.set_item("safety", s)?;
+        d.set_item("lateral_limits", c.lateral_limits.to_vec())?;
+        Ok(d)
+    }
+
+    /// The field at a dotted key.
+    fn __getitem__<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        lookup(&self.to_dict(py)?, key)
+    }
+
+    /// Set the field at a dotted key, validated.
+    fn __setitem__(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+        let mut c = self.inner;
+        Self::set(&mut c, key, value)?;
+        c.validate()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        self.inner = c;
+        Ok(())
+    }
+}

@@ -1,0 +1,50 @@
+"""asmc: adaptive sliding-mode force control for robot arms in surface contact.
+
+The controllers and kinematics are the Rust crate ``asmc-core``; this package
+binds them (``asmc._core``). Conventions (frames, units, the RPY order, the
+wrench of the environment on the tool, ``Fz,ref < 0`` for pressing) are those
+of ``asmc-core``'s documentation.
+
+Example::
+
+    import numpy as np
+    import asmc
+
+    chain = asmc.Chain.from_urdf("urdf/sawyer.urdf", "right_arm_base_link", "tool_tip")
+    config = asmc.AsmcConfig.sawyer()
+    ctl = asmc.Asmc(chain, config)
+    q = np.array(config["posture.q0"])
+    qd = np.zeros(7)
+    pose = chain.kinematics(q).pose_vector
+    qdd, diag = ctl.step(q, qd, np.array([0.0, 0.0, -10.0, 0.0, 0.0, 0.0]), pose)
+"""
+
+from asmc._core import (
+    Admittance,
+    AdmittanceConfig,
+    Asmc,
+    AsmcConfig,
+    AsmcError,
+    Chain,
+    ChainError,
+    ControlFault,
+    Diagnostics,
+    Kinematics,
+    pseudo_inverse,
+    with_jacobian_error,
+)
+
+__all__ = [
+    "Admittance",
+    "AdmittanceConfig",
+    "Asmc",
+    "AsmcConfig",
+    "AsmcError",
+    "Chain",
+    "ChainError",
+    "ControlFault",
+    "Diagnostics",
+    "Kinematics",
+    "pseudo_inverse",
+    "with_jacobian_error",
+]

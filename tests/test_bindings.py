@@ -1,0 +1,169 @@
+"""The Python bindings: arrays in and out, typed errors naming the argument,
+configs as dicts, and agreement with MuJoCo's kinematics."""
+
+from __future__ import annotations
+
+import csv
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import asmc
+
+import mujoco_reference as ref
+
+BASE, TIP = "right_arm_base_link", "tool_tip"
+
+
+@pytest.fixture(scope="module")
+def chain() -> asmc.Chain:
+    return asmc.Chain.from_urdf(str(ref.URDF), BASE, TIP)
+
+
+def in_contact() -> asmc.AsmcConfig:
+    c = asmc.AsmcConfig.sawyer()
+    c["approach.enabled"] = False
+    return c
+
+
+def test_kinematics_match_mujoco(chain):
+    with ref.KINEMATICS_CSV.open() as f:
+        rows = list(csv.reader(f))
+    header, data = rows[0], np.array(rows[1:201], dtype=float)
+    col = {h: i for i, h in enumerate(header)}
+    for row in data:
+        q = row[[col[f"q{i}"] for i in range(7)]]
+        qd = row[[col[f"qd{i}"] for i in range(7)]]
+        k = chain.kinematics(q, qd)
+        np.testing.assert_allclose(k.position, row[[col[f"p{a}"] for a in "xyz"]], atol=1e-9)
+        rot = row[[col[f"R{r}{c}"] for r in range(3) for c in range(3)]].reshape(3, 3)
+        np.testing.assert_allclose(k.rotation, rot, atol=1e-9)
+        jv = row[[col[f"Jv{r}_{c}"] for r in range(3) for c in range(7)]].reshape(3, 7)
+        jw = row[[col[f"Jw{r}_{c}"] for r in range(3) for c in range(7)]].reshape(3, 7)
+        np.testing.assert_allclose(k.jacobian_base, np.vstack([jv, jw]), atol=1e-9)
+        np.testing.assert_allclose(k.jdot_qdot_base, row[[col[f"Jdqd{i}"] for i in range(6)]], atol=1e-9)
+    assert chain.dof == 7 and chain.joint_names[0] == "right_j0"
+    assert chain.lower_limits.shape == (7,) and chain.lower_limits.dtype == np.float64
+
+
+@pytest.mark.parametrize(
+    ("bad", "message"),
+    [
+        (np.zeros(6), "q: expected a float64 array of shape (7,)"),
+        (np.zeros(7, dtype=np.float32), "q: expected a float64 array"),
+        (np.zeros((7, 1)), "q: expected a float64 array"),
+        ([0.0] * 7, "q: expected a float64 array"),
+        ("seven", "q: expected a float64 array"),
+        (None, "q: expected a float64 array"),
+        (np.array([0, 0, 0, np.nan, 0, 0, 0.0]), "q[3] is NaN"),
+        (np.array([0, 0, 0, 0, 0, np.inf, 0.0]), "q[5] is inf"),
+    ],
+)
+def test_bad_arrays_raise_value_errors_naming_the_argument(chain, bad, message):
+    ctl = asmc.Asmc(chain, in_contact())
+    p = chain.kinematics(np.zeros(7)).pose_vector
+    with pytest.raises(ValueError, match=re.escape(message)):
+        ctl.step(bad, np.zeros(7), np.zeros(6), p)
+    with pytest.raises(ValueError):
+        chain.kinematics(bad)
+
+
+def test_hostile_inputs_never_panic(chain):
+    ctl = asmc.Asmc(chain, in_contact())
+    q0 = np.array(in_contact()["posture.q0"])
+    p = chain.kinematics(q0).pose_vector
+    hostile = [np.full(7, 1e300), np.full(7, -1e300), np.zeros(0), np.zeros((0, 7)), np.full(7, 5e-324)]
+    for h in hostile:
+        for args in [(h, np.zeros(7)), (q0, h)]:
+            try:
+                ctl.step(*args, np.array([0, 0, -10.0, 0, 0, 0]), p)
+            except (ValueError, asmc.ControlFault):
+                pass
+    for w in [np.full(6, 1e300), np.array([0, 0, -1e-300, 0, 0, 0])]:
+        try:
+            ctl.step(q0, np.zeros(7), w, p)
+        except (ValueError, asmc.ControlFault):
+            pass
+    with pytest.raises(asmc.ChainError, match="nope"):
+        asmc.Chain.from_urdf(str(ref.URDF), BASE, "nope")
+    with pytest.raises(asmc.ChainError):
+        asmc.Chain.from_urdf_string("<robot", BASE, TIP)
+
+
+def test_faults_are_control_faults(chain):
+    ctl = asmc.Asmc(chain, in_contact())
+    q0 = np.array(in_contact()["posture.q0"])
+    p = chain.kinematics(q0).pose_vector
+    with pytest.raises(asmc.ControlFault, match="Fz = -200 N is beyond the safety limit") as e:
+        ctl.step(q0, np.zeros(7), np.array([0, 0, -200.0, 0, 0, 0]), p)
+    assert isinstance(e.value, asmc.AsmcError)
+    qdd, d = ctl.step(q0, np.zeros(7), np.array([0, 0, -10.0, 0, 0, 0]), p)
+    assert qdd.shape == (7,) and qdd.dtype == np.float64 and np.all(np.isfinite(qdd))
+    assert d.phase == "contact" and d.active == [True, True, True, False, False]
+    assert d.contributions.shape == (3, 7)
+    np.testing.assert_allclose(d.contributions.sum(axis=0), qdd, atol=1e-12)
+    with pytest.raises(ValueError, match="give both or neither"):
+        ctl.step(q0, np.zeros(7), np.zeros(6), p, reference_velocity=np.zeros(6))
+
+
+def test_configs_are_dicts_validated_on_every_change():
+    c = asmc.AsmcConfig.paper()
+    d = c.to_dict()
+    assert d["weights"] == [0.33, 16.0, 16.0, 0.069, 0.069]
+    assert d["gain_modes"][0] == {"mode": "adaptive", "mu": 0.02, "window": 1}
+    again = asmc.AsmcConfig.from_dict(d)
+    assert again.to_dict() == d
+    c["tracking.kv"] = 4.0
+    assert c["tracking.kv"] == 4.0
+    with pytest.raises(ValueError, match=re.escape("tracking.kv")):
+        c["tracking.kv"] = -1.0
+    assert c["tracking.kv"] == 4.0  # unchanged by the rejected value
+    with pytest.raises(ValueError, match=re.escape('unknown config key "tracking.kvv"')):
+        c["tracking.kvv"] = 1.0
+    with pytest.raises(ValueError, match='unknown config key "nope"'):
+        asmc.AsmcConfig.from_dict({"nope": 1})
+    with pytest.raises(ValueError, match=re.escape("targets.fz_ref")):
+        asmc.AsmcConfig.from_dict({"targets": {"fz_ref": 3.0}})
+    with pytest.raises(ValueError, match="weights: expected 5 numbers"):
+        asmc.AsmcConfig.from_dict({"weights": [1.0, 2.0]})
+    with pytest.raises(KeyError):
+        c["no.such"]
+    a = asmc.AdmittanceConfig.paper()
+    assert a["md"] == [37.0, 37.0, 48.0, 1.0, 1.0, 1.0]
+    with pytest.raises(ValueError, match="kd"):
+        a["kd"] = [0.0, 0.0, 5.0, 0.0, 0.0, 0.0]
+
+
+def numpy_pinv(a: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    u, s, vt = np.linalg.svd(a, full_matrices=False)
+    keep = s > tol
+    return (vt[keep].T / s[keep]) @ u[:, keep].T
+
+
+def test_pseudo_inverse_and_jacobian_error():
+    rng = np.random.default_rng(5)
+    for shape in [(5, 7), (6, 7), (7, 7), (7, 4), (1, 7)]:
+        a = rng.standard_normal(shape)
+        p, rank = asmc.pseudo_inverse(a)
+        assert rank == min(shape) and p.shape == shape[::-1]
+        np.testing.assert_allclose(p, numpy_pinv(a), atol=1e-10)
+    low = rng.standard_normal((6, 2)) @ rng.standard_normal((2, 7))
+    p, rank = asmc.pseudo_inverse(low)
+    assert rank == 2
+    np.testing.assert_allclose(p, numpy_pinv(low), atol=1e-10)
+    with pytest.raises(ValueError, match=r"a: expected shape \(m, 7\)"):
+        asmc.pseudo_inverse(np.zeros((3, 3)))
+    jn = rng.standard_normal((6, 7))
+    s1 = np.array([-1, -1, -1, 1, 1, -1, -1])
+    e = asmc.with_jacobian_error(jn, 0.04)
+    np.testing.assert_allclose(e[0], jn[0] + 0.04 * s1 * np.abs(jn[0]), atol=1e-15)
+
+
+def test_import_works_without_mujoco():
+    code = "import sys; sys.modules['mujoco'] = None; import asmc; print(asmc.Chain.__name__)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "Chain"

@@ -1,0 +1,270 @@
+"""An independent NumPy reference of one ASMC tick and one CAC tick, written
+from the paper's equations (EQUATIONS.md) with MuJoCo for the kinematics and
+a literal hierarchy (7)–(8) — it does not call the extension for anything but
+the tick under test. The Rust ticks must match it to 1e-10 over 200 random
+states and over sequences of ticks (gain adaptation, switching rows).
+
+The documented choices of asmc-core are followed: the wrench is the
+environment's on the tool, so level 1 is A₁ = −[K H] Jn (the sign note of
+eq. 34); W̄ adapts (pseudo-code lines 9–10, erratum applied); level 2 has
+zero error on z, α, β; its errors are bounded (5 cm, 0.5 rad).
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+import pytest
+
+import asmc
+
+import mujoco_reference as ref
+
+TOL = 1e-9  # absolute tolerance on singular values, as asmc's default
+
+
+def wrap(a):
+    return (a + np.pi) % (2 * np.pi) - np.pi
+
+
+def wrap_pose(d):
+    d = d.copy()
+    d[3:] = -wrap(-d[3:])  # (−π, π]
+    return d
+
+
+def pinv(a):
+    u, s, vt = np.linalg.svd(a, full_matrices=False)
+    keep = s > TOL
+    return (vt[keep].T / s[keep]) @ u[:, keep].T
+
+
+def hierarchy(tasks):
+    """Eqs. (7)–(8), literally."""
+    n = tasks[0][0].shape[1]
+    qdd, proj = np.zeros(n), np.eye(n)
+    for a, b in tasks:
+        an = a @ proj
+        an_pinv = pinv(an)
+        qdd = qdd + an_pinv @ (b - a @ qdd)
+        proj = proj @ (np.eye(n) - an_pinv @ an)
+    return qdd
+
+
+def m_rpy(al, be):
+    """M(α, β) of eq. (4): ω = M [α̇ β̇ γ̇]."""
+    return np.array(
+        [
+            [1, 0, np.sin(be)],
+            [0, np.cos(al), -np.sin(al) * np.cos(be)],
+            [0, np.sin(al), np.cos(al) * np.cos(be)],
+        ]
+    )
+
+
+def dm_rpy(al, be, ald, bed):
+    """dM/dt for rates α̇, β̇."""
+    da = np.array([[0, 0, 0], [0, -np.sin(al), -np.cos(al) * np.cos(be)], [0, np.cos(al), -np.sin(al) * np.cos(be)]])
+    db = np.array([[0, 0, np.cos(be)], [0, 0, np.sin(al) * np.sin(be)], [0, 0, -np.cos(al) * np.sin(be)]])
+    return da * ald + db * bed
+
+
+class Kin:
+    """What one tick needs from MuJoCo."""
+
+    def __init__(self, model, data, site, q, qd):
+        k = ref.site_kinematics(model, data, site, q, qd)
+        r = k["R"]
+        self.r = r
+        self.j0 = np.vstack([k["Jv"], k["Jw"]])
+        blk = np.zeros((6, 6))
+        blk[:3, :3] = blk[3:, 3:] = r.T
+        self.jn = blk @ self.j0
+        al = np.arctan2(-r[1, 2], r[2, 2])
+        be = np.arctan2(r[0, 2], np.hypot(r[0, 0], r[0, 1]))
+        ga = np.arctan2(-r[0, 1], r[0, 0])
+        self.p = np.concatenate([k["p"], [al, be, ga]])
+        self.m = m_rpy(al, be)
+        self.m_inv = np.linalg.inv(self.m)
+        lmap = np.eye(6)
+        lmap[3:, 3:] = self.m_inv
+        self.j = lmap @ self.j0  # J = L R Jn
+        twist = self.j0 @ qd
+        self.v, self.w = twist[:3], twist[3:]
+        a = k["Jdqd"]  # J̇₀ q̇ from mj_jacDot
+        # J̇n q̇ = d/dt(Rᵀ J₀) q̇ = Rᵀ J̇₀ q̇ + Ṙᵀ J₀ q̇, with Ṙ = [ω]× R.
+        self.jdn_qd = np.concatenate([r.T @ (a[:3] - np.cross(self.w, self.v)), r.T @ a[3:]])
+        rates = self.m_inv @ self.w
+        m_inv_dot = -self.m_inv @ dm_rpy(al, be, rates[0], rates[1]) @ self.m_inv
+        self.dlr_jn_qd = np.concatenate([np.cross(self.w, self.v), m_inv_dot @ self.w])
+
+    def to_tool(self, x):
+        """(L R)⁻¹ x = blkdiag(Rᵀ, Rᵀ M) x."""
+        return np.concatenate([self.r.T @ x[:3], self.r.T @ (self.m @ x[3:])])
+
+
+class NumpyAsmc:
+    def __init__(self, cfg):
+        self.c = cfg
+        self.w = np.array(cfg["weights"], dtype=float)
+        self.prev = None
+
+    def step(self, kin, q, qd, f, p_ref):
+        c = self.c
+        ts, k = c["ts"], np.array(c["targets"]["k"])
+        if self.prev is None:
+            self.prev = {"p_ref": p_ref, "pd_ref": np.zeros(6), "f": f, "phi": None}
+        pv = self.prev
+        pd_ref = wrap_pose(p_ref - pv["p_ref"]) / ts  # line 4
+        pdd_ref = (pd_ref - pv["pd_ref"]) / ts  # line 5
+        f_dot = (f - pv["f"]) / ts  # line 6
+        t = c["targets"]
+        sigma = np.array([f[2] - t["fz_ref"], f[3], f[4], abs(f[0]) - t["fx_max"], abs(f[1]) - t["fy_max"]])
+        sigma_dot = np.array([f_dot[2], f_dot[3], f_dot[4], np.sign(f[0]) * f_dot[0], np.sign(f[1]) * f_dot[1]])
+        phi = sigma + k * sigma_dot  # lines 7–8
+        mu = np.array([g["mu"] for g in c["gain_modes"]])
+        if pv["phi"] is not None:  # lines 9–10
+            prev = pv["phi"]
+            s_eq = np.sign(phi[:3]) * np.sign(prev[:3])
+            f_asg = np.where((prev[3:] > 0) & (phi[3:] > 0), 1.0, np.where((prev[3:] > 0) & (phi[3:] < 0), -1.0, 0.0))
+            self.w = np.abs(self.w + ts * mu * np.concatenate([s_eq, f_asg]))
+        # Level 1, (34) with the sign of the environment-on-tool wrench.
+        rows = [2, 3, 4, 0, 1]
+        h = np.zeros((5, 6))
+        for i, axis in enumerate(rows):
+            h[i, axis] = 1.0 if i < 3 else np.sign(f[axis])
+        active = np.array([True, True, True, phi[3] > 0, phi[4] > 0])
+        a1 = -(k[:, None] * h) @ kin.jn
+        switch = np.concatenate([np.sign(phi[:3]), (phi[3:] > 0).astype(float)])
+        b1 = -self.w * switch * c["u_plus"]
+        a1[~active] = 0.0
+        b1[~active] = 0.0
+        # Level 2, (37); z, α, β with zero error.
+        tr = c["tracking"]
+        e = wrap_pose(p_ref - kin.p)
+        e_dot = pd_ref - kin.j @ qd
+        pdd = pdd_ref.copy()
+        for i in (2, 3, 4):
+            e[i] = e_dot[i] = pdd[i] = 0.0
+        n = np.linalg.norm(e[:3])
+        if n > tr["max_position_error"]:
+            e[:3] *= tr["max_position_error"] / n
+        e[3:] = np.clip(e[3:], -tr["max_angle_error"], tr["max_angle_error"])
+        b2 = pdd + tr["kv"] * e_dot + tr["kp"] * e + np.sign(e_dot + tr["kp"] / tr["kv"] * e) * tr["u_plus"]
+        # Level 3, (38).
+        po = c["posture"]
+        b3 = -po["kv"] * qd + po["kp"] * (np.array(po["q0"]) - q)
+        stored_p_ref = p_ref.copy()
+        for i in (2, 3, 4):
+            stored_p_ref[i] = kin.p[i]
+        self.prev = {"p_ref": stored_p_ref, "pd_ref": pd_ref, "f": f, "phi": phi}
+        return hierarchy([(a1, b1), (kin.j, b2), (np.eye(7), b3)])
+
+
+class NumpyAdmittance:
+    def __init__(self, cfg):
+        self.c = cfg
+        self.prev = None
+
+    def step(self, kin, q, qd, f, p_ref):
+        c = self.c
+        ts = c["ts"]
+        if self.prev is None:
+            self.prev = (p_ref, np.zeros(6))
+        pd_ref = wrap_pose(p_ref - self.prev[0]) / ts
+        pdd_ref = (pd_ref - self.prev[1]) / ts
+        self.prev = (p_ref, pd_ref)
+        md, cd, kd = (np.array(c[x]) for x in ("md", "cd", "kd"))
+        e_n = kin.to_tool(wrap_pose(p_ref - kin.p))  # (39)
+        pd_n = kin.to_tool(pd_ref)  # (41)
+        pdd_n = kin.to_tool(pdd_ref - kin.dlr_jn_qd)  # (42)
+        pd_n[2:5] = pdd_n[2:5] = 0.0
+        delta_f = f - np.array([0, 0, c["fz_ref"], 0, 0, 0])  # (43)
+        b1 = delta_f + kd * e_n - cd * (kin.jn @ qd) - md * kin.jdn_qd + cd * pd_n + md * pdd_n  # (44)
+        a1 = md[:, None] * kin.jn
+        po = c["posture"]
+        b3 = -po["kv"] * qd + po["kp"] * (np.array(po["q0"]) - q)
+        return hierarchy([(a1, b1), (np.eye(7), b3)])
+
+
+@pytest.fixture(scope="module")
+def world():
+    model, site = ref.load_model()
+    chain = asmc.Chain.from_urdf(str(ref.URDF), "right_arm_base_link", "tool_tip")
+    return model, mujoco.MjData(model), site, chain
+
+
+def random_tick(rng, q0, kin_fn):
+    q = q0 + rng.uniform(-0.3, 0.3, 7)
+    qd = rng.uniform(-0.3, 0.3, 7)
+    f = np.array([rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(-30, -2), *rng.uniform(-0.5, 0.5, 3)])
+    kin = kin_fn(q, qd)
+    p_ref = kin.p + np.concatenate([rng.uniform(-0.02, 0.02, 3), rng.uniform(-0.1, 0.1, 3)])
+    return q, qd, f, p_ref, kin
+
+
+def assert_close(rust, numpy, what):
+    scale = max(1.0, np.linalg.norm(numpy))
+    err = np.linalg.norm(rust - numpy)
+    assert err <= 1e-10 * scale, f"{what}: |Δq̈| = {err:.3e} (|q̈| = {scale:.3g})"
+
+
+@pytest.mark.parametrize("controller", ["asmc", "admittance"])
+def test_one_tick_matches_the_numpy_reference(world, controller):
+    model, data, site, chain = world
+    rng = np.random.default_rng(11)
+    if controller == "asmc":
+        cfg = asmc.AsmcConfig.sawyer()
+        cfg["approach.enabled"] = False
+    else:
+        cfg = asmc.AdmittanceConfig.paper()
+    d = cfg.to_dict()
+    q0 = np.array(d["posture"]["q0"])
+    for i in range(200):
+        q, qd, f, p_ref, kin = random_tick(rng, q0, lambda q, qd: Kin(model, data, site, q, qd))
+        if controller == "asmc":
+            rust, _ = asmc.Asmc(chain, cfg).step(q, qd, f, p_ref)
+            numpy = NumpyAsmc(d).step(kin, q, qd, f, p_ref)
+        else:
+            rust, _ = asmc.Admittance(chain, cfg).step(q, qd, f, p_ref)
+            numpy = NumpyAdmittance(d).step(kin, q, qd, f, p_ref)
+        assert_close(rust, numpy, f"{controller} state {i}")
+
+
+@pytest.mark.parametrize("controller", ["asmc", "admittance"])
+def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
+    """20 runs of 15 ticks: histories, rate terms, weight adaptation and
+    inequality rows switching on and off."""
+    model, data, site, chain = world
+    rng = np.random.default_rng(12)
+    if controller == "asmc":
+        cfg = asmc.AsmcConfig.sawyer()
+        cfg["approach.enabled"] = False
+        cfg["gain_modes"] = [{"mode": "adaptive", "mu": 0.5, "window": 1}] * 5  # adapt visibly
+    else:
+        cfg = asmc.AdmittanceConfig.paper()
+    d = cfg.to_dict()
+    q0 = np.array(d["posture"]["q0"])
+    switched = 0
+    for run in range(20):
+        rust_ctl = asmc.Asmc(chain, cfg) if controller == "asmc" else asmc.Admittance(chain, cfg)
+        np_ctl = NumpyAsmc(d) if controller == "asmc" else NumpyAdmittance(d)
+        q = q0 + rng.uniform(-0.2, 0.2, 7)
+        qd = rng.uniform(-0.2, 0.2, 7)
+        p_ref = Kin(model, data, site, q, qd).p
+        f = np.array([0.0, 0.0, -15.0, 0.0, 0.0, 0.0])
+        for tick in range(15):
+            kin = Kin(model, data, site, q, qd)
+            f = f + np.concatenate([rng.uniform(-6, 6, 2), rng.uniform(-3, 3, 1), rng.uniform(-0.1, 0.1, 3)])
+            f[2] = min(f[2], -1.0)
+            p_ref = p_ref + np.concatenate([rng.uniform(-0.002, 0.002, 3), rng.uniform(-0.01, 0.01, 3)])
+            rust, diag = rust_ctl.step(q, qd, f, p_ref)
+            numpy = np_ctl.step(kin, q, qd, f, p_ref)
+            assert_close(rust, numpy, f"{controller} run {run} tick {tick}")
+            if controller == "asmc":
+                np.testing.assert_allclose(diag.weights, np_ctl.w, atol=1e-12)
+                switched += int(any(diag.active[3:]))
+            qd = qd + rust * 0.02
+            q = q + qd * 0.02
+    if controller == "asmc":
+        assert switched > 20, f"inequality rows were active in only {switched} ticks"
