@@ -35,7 +35,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 use crate::Chain;
 use crate::asmc::{
     ConfigError, Diagnostics, Fault, Input, Output, Phase, Posture, Safety, check_input,
-    reference_derivatives, reference_pose, wrap_pose_difference,
+    hierarchy_for, reference_derivatives, reference_pose, wrap_pose_difference,
 };
 use crate::constraints::{ContactTargets, LEVEL1_ROWS, constraint_values};
 use crate::hierarchy::{Hierarchy, RowMask};
@@ -156,11 +156,7 @@ impl<const N: usize> Admittance<N> {
     /// A controller for `chain` with `config`, validated.
     pub fn new(chain: Chain<N>, config: AdmittanceConfig<N>) -> Result<Self, ConfigError> {
         config.validate()?;
-        let hierarchy = Hierarchy::new(config.tolerance).map_err(|_| ConfigError {
-            field: "tolerance",
-            expected: "finite and > 0",
-            value: config.tolerance,
-        })?;
+        let hierarchy = hierarchy_for(config.tolerance)?;
         Ok(Self {
             chain,
             config,

@@ -538,11 +538,7 @@ impl<const N: usize> Asmc<N> {
     /// validated.
     pub fn new(chain: Chain<N>, config: Config<N>) -> Result<Self, ConfigError> {
         config.validate()?;
-        let hierarchy = Hierarchy::new(config.tolerance).map_err(|_| ConfigError {
-            field: "tolerance",
-            expected: "finite and > 0",
-            value: config.tolerance,
-        })?;
+        let hierarchy = hierarchy_for(config.tolerance)?;
         let mut weights = [AdaptiveWeight::new(ConstraintKind::Equality, 0.0, GainMode::Fixed)
             .map_err(|_| ConfigError {
                 field: "weights",
@@ -810,6 +806,15 @@ fn bound_error(e: &mut Vector6<f64>, max_pos: f64, max_angle: f64) {
     for i in 3..6 {
         e[i] = e[i].clamp(-max_angle, max_angle);
     }
+}
+
+/// The hierarchy solver of a controller, with the config's tolerance.
+pub(crate) fn hierarchy_for<const N: usize>(tolerance: f64) -> Result<Hierarchy<N>, ConfigError> {
+    Hierarchy::new(tolerance).map_err(|_| ConfigError {
+        field: "tolerance",
+        expected: "finite and > 0",
+        value: tolerance,
+    })
 }
 
 /// `pref` of a reference.

@@ -143,6 +143,59 @@ pub struct AsmcConfig {
 }
 
 impl AsmcConfig {
+    fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = &self.inner;
+        let d = PyDict::new(py);
+        d.set_item("ts", c.ts)?;
+        let t = PyDict::new(py);
+        t.set_item("fz_ref", c.targets.fz_ref)?;
+        t.set_item("fx_max", c.targets.fx_max)?;
+        t.set_item("fy_max", c.targets.fy_max)?;
+        t.set_item("k", c.targets.k.to_vec())?;
+        d.set_item("targets", t)?;
+        d.set_item("u_plus", c.u_plus)?;
+        d.set_item("weights", c.weights.to_vec())?;
+        let modes = PyList::empty(py);
+        for m in &c.gain_modes {
+            modes.append(gain_mode_dict(py, m)?)?;
+        }
+        d.set_item("gain_modes", modes)?;
+        let tr = PyDict::new(py);
+        tr.set_item("kv", c.tracking.kv)?;
+        tr.set_item("kp", c.tracking.kp)?;
+        tr.set_item("u_plus", c.tracking.u_plus)?;
+        tr.set_item(
+            "normal_rows",
+            match c.tracking.normal_rows {
+                NormalRows::ZeroError => "zero_error",
+                NormalRows::Masked => "masked",
+            },
+        )?;
+        tr.set_item("max_position_error", c.tracking.max_position_error)?;
+        tr.set_item("max_angle_error", c.tracking.max_angle_error)?;
+        d.set_item("tracking", tr)?;
+        let p = PyDict::new(py);
+        p.set_item("kv", c.posture.kv)?;
+        p.set_item("kp", c.posture.kp)?;
+        p.set_item("q0", c.posture.q0.as_slice().to_vec())?;
+        d.set_item("posture", p)?;
+        d.set_item("tolerance", c.tolerance)?;
+        d.set_item("rate_filter_hz", c.rate_filter_hz)?;
+        d.set_item("jacobian_error", c.jacobian_error)?;
+        let a = PyDict::new(py);
+        a.set_item("enabled", c.approach.enabled)?;
+        a.set_item("speed", c.approach.speed)?;
+        a.set_item("switch_force", c.approach.switch_force)?;
+        a.set_item("gain", c.approach.gain)?;
+        d.set_item("approach", a)?;
+        let s = PyDict::new(py);
+        s.set_item("max_normal_force", c.safety.max_normal_force)?;
+        s.set_item("max_lateral_force", c.safety.max_lateral_force)?;
+        s.set_item("min_singular_value", c.safety.min_singular_value)?;
+        d.set_item("safety", s)?;
+        Ok(d)
+    }
+
     fn set(c: &mut CoreConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
         match key {
             "ts" => c.ts = float(v, key)?,
@@ -197,114 +250,6 @@ impl AsmcConfig {
     }
 }
 
-#[pymethods]
-impl AsmcConfig {
-    /// §6.1 as printed (orientation weights 16: unstable in simulation).
-    #[staticmethod]
-    fn paper() -> Self {
-        Self {
-            inner: CoreConfig::paper(),
-        }
-    }
-
-    /// §6.1 with orientation weights 0.3: the values that run.
-    #[staticmethod]
-    fn sawyer() -> Self {
-        Self {
-            inner: CoreConfig::sawyer(),
-        }
-    }
-
-    /// `sawyer()` with the entries of a (nested) dict applied; unknown keys
-    /// and bad values raise ValueError naming them.
-    #[staticmethod]
-    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let mut c = CoreConfig::sawyer();
-        let mut items = Vec::new();
-        flatten("", d, &mut items)?;
-        for (k, v) in &items {
-            Self::set(&mut c, k, v)?;
-        }
-        c.validate()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        Ok(Self { inner: c })
-    }
-
-    /// Every field as a nested dict of plain Python values.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let c = &self.inner;
-        let d = PyDict::new(py);
-        d.set_item("ts", c.ts)?;
-        let t = PyDict::new(py);
-        t.set_item("fz_ref", c.targets.fz_ref)?;
-        t.set_item("fx_max", c.targets.fx_max)?;
-        t.set_item("fy_max", c.targets.fy_max)?;
-        t.set_item("k", c.targets.k.to_vec())?;
-        d.set_item("targets", t)?;
-        d.set_item("u_plus", c.u_plus)?;
-        d.set_item("weights", c.weights.to_vec())?;
-        let modes = PyList::empty(py);
-        for m in &c.gain_modes {
-            modes.append(gain_mode_dict(py, m)?)?;
-        }
-        d.set_item("gain_modes", modes)?;
-        let tr = PyDict::new(py);
-        tr.set_item("kv", c.tracking.kv)?;
-        tr.set_item("kp", c.tracking.kp)?;
-        tr.set_item("u_plus", c.tracking.u_plus)?;
-        tr.set_item(
-            "normal_rows",
-            match c.tracking.normal_rows {
-                NormalRows::ZeroError => "zero_error",
-                NormalRows::Masked => "masked",
-            },
-        )?;
-        tr.set_item("max_position_error", c.tracking.max_position_error)?;
-        tr.set_item("max_angle_error", c.tracking.max_angle_error)?;
-        d.set_item("tracking", tr)?;
-        let p = PyDict::new(py);
-        p.set_item("kv", c.posture.kv)?;
-        p.set_item("kp", c.posture.kp)?;
-        p.set_item("q0", c.posture.q0.as_slice().to_vec())?;
-        d.set_item("posture", p)?;
-        d.set_item("tolerance", c.tolerance)?;
-        d.set_item("rate_filter_hz", c.rate_filter_hz)?;
-        d.set_item("jacobian_error", c.jacobian_error)?;
-        let a = PyDict::new(py);
-        a.set_item("enabled", c.approach.enabled)?;
-        a.set_item("speed", c.approach.speed)?;
-        a.set_item("switch_force", c.approach.switch_force)?;
-        a.set_item("gain", c.approach.gain)?;
-        d.set_item("approach", a)?;
-        let s = PyDict::new(py);
-        s.set_item("max_normal_force", c.safety.max_normal_force)?;
-        s.set_item("max_lateral_force", c.safety.max_lateral_force)?;
-        s.set_item("min_singular_value", c.safety.min_singular_value)?;
-        d.set_item("safety", s)?;
-        Ok(d)
-    }
-
-    /// The field at a dotted key (`"tracking.kv"`).
-    fn __getitem__<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        lookup(&self.to_dict(py)?, key)
-    }
-
-    /// Set the field at a dotted key; the config is validated and left
-    /// unchanged if the new value is bad.
-    fn __setitem__(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        let mut c = self.inner;
-        Self::set(&mut c, key, value)?;
-        c.validate()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        self.inner = c;
-        Ok(())
-    }
-
-    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-        Ok(format!("AsmcConfig({})", self.to_dict(py)?.repr()?))
-    }
-}
-
 /// Configuration of [`Admittance`](crate::Admittance) (Rust
 /// `asmc_core::admittance::AdmittanceConfig`), SI units, torques in N·m.
 #[pyclass(module = "asmc._core")]
@@ -314,55 +259,7 @@ pub struct AdmittanceConfig {
 }
 
 impl AdmittanceConfig {
-    fn set(c: &mut CoreAdmittanceConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        match key {
-            "ts" => c.ts = float(v, key)?,
-            "fz_ref" => c.fz_ref = float(v, key)?,
-            "md" => c.md = floats::<6>(v, key)?,
-            "cd" => c.cd = floats::<6>(v, key)?,
-            "kd" => c.kd = floats::<6>(v, key)?,
-            "ignore_lateral_forces" => c.ignore_lateral_forces = boolean(v, key)?,
-            "posture.kv" => c.posture.kv = float(v, key)?,
-            "posture.kp" => c.posture.kp = float(v, key)?,
-            "posture.q0" => c.posture.q0 = SVector::from(floats::<N>(v, key)?),
-            "tolerance" => c.tolerance = float(v, key)?,
-            "jacobian_error" => c.jacobian_error = float(v, key)?,
-            "safety.max_normal_force" => c.safety.max_normal_force = float(v, key)?,
-            "safety.max_lateral_force" => c.safety.max_lateral_force = float(v, key)?,
-            "safety.min_singular_value" => c.safety.min_singular_value = float(v, key)?,
-            "lateral_limits" => c.lateral_limits = floats::<2>(v, key)?,
-            _ => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
-        }
-        Ok(())
-    }
-}
-
-#[pymethods]
-impl AdmittanceConfig {
-    /// §7.1.
-    #[staticmethod]
-    fn paper() -> Self {
-        Self {
-            inner: CoreAdmittanceConfig::paper(),
-        }
-    }
-
-    /// `paper()` with the entries of a (nested) dict applied.
-    #[staticmethod]
-    fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let mut c = CoreAdmittanceConfig::paper();
-        let mut items = Vec::new();
-        flatten("", d, &mut items)?;
-        for (k, v) in &items {
-            Self::set(&mut c, k, v)?;
-        }
-        c.validate()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        Ok(Self { inner: c })
-    }
-
-    /// Every field as a nested dict.
-    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let c = &self.inner;
         let d = PyDict::new(py);
         d.set_item("ts", c.ts)?;
@@ -387,18 +284,108 @@ impl AdmittanceConfig {
         Ok(d)
     }
 
-    /// The field at a dotted key.
-    fn __getitem__<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-        lookup(&self.to_dict(py)?, key)
-    }
-
-    /// Set the field at a dotted key, validated.
-    fn __setitem__(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
-        let mut c = self.inner;
-        Self::set(&mut c, key, value)?;
-        c.validate()
-            .map_err(|e| PyValueError::new_err(e.to_string()))?;
-        self.inner = c;
+    fn set(c: &mut CoreAdmittanceConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        match key {
+            "ts" => c.ts = float(v, key)?,
+            "fz_ref" => c.fz_ref = float(v, key)?,
+            "md" => c.md = floats::<6>(v, key)?,
+            "cd" => c.cd = floats::<6>(v, key)?,
+            "kd" => c.kd = floats::<6>(v, key)?,
+            "ignore_lateral_forces" => c.ignore_lateral_forces = boolean(v, key)?,
+            "posture.kv" => c.posture.kv = float(v, key)?,
+            "posture.kp" => c.posture.kp = float(v, key)?,
+            "posture.q0" => c.posture.q0 = SVector::from(floats::<N>(v, key)?),
+            "tolerance" => c.tolerance = float(v, key)?,
+            "jacobian_error" => c.jacobian_error = float(v, key)?,
+            "safety.max_normal_force" => c.safety.max_normal_force = float(v, key)?,
+            "safety.max_lateral_force" => c.safety.max_lateral_force = float(v, key)?,
+            "safety.min_singular_value" => c.safety.min_singular_value = float(v, key)?,
+            "lateral_limits" => c.lateral_limits = floats::<2>(v, key)?,
+            _ => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
+        }
         Ok(())
     }
 }
+
+/// The Python methods both configs share: `from_dict` (defaults, then the
+/// dict's entries), `to_dict`, `config[key]` and validated `config[key] = v`,
+/// plus the given constructors.
+macro_rules! config_methods {
+    ($name:ident, $core:ty, $defaults:expr, { $($extra:tt)* }) => {
+        #[pymethods]
+        impl $name {
+            /// The defaults with the entries of a (nested) dict applied;
+            /// unknown keys and bad values raise ValueError naming them.
+            #[staticmethod]
+            fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+                let mut c: $core = $defaults;
+                let mut items = Vec::new();
+                flatten("", d, &mut items)?;
+                for (k, v) in &items {
+                    Self::set(&mut c, k, v)?;
+                }
+                c.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+                Ok(Self { inner: c })
+            }
+
+            /// Every field as a nested dict of plain Python values.
+            fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                self.dict(py)
+            }
+
+            /// The field at a dotted key (`"tracking.kv"`).
+            fn __getitem__<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+                lookup(&self.dict(py)?, key)
+            }
+
+            /// Set the field at a dotted key; the config is validated and
+            /// left unchanged if the new value is bad.
+            fn __setitem__(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+                let mut c = self.inner;
+                Self::set(&mut c, key, value)?;
+                c.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+                self.inner = c;
+                Ok(())
+            }
+
+            fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+                Ok(format!("{}({})", stringify!($name), self.dict(py)?.repr()?))
+            }
+
+            $($extra)*
+        }
+    };
+}
+
+config_methods!(AsmcConfig, CoreConfig<N>, CoreConfig::sawyer(), {
+    /// §6.1 as printed (orientation weights 16: unstable in simulation).
+    #[staticmethod]
+    fn paper() -> Self {
+        Self {
+            inner: CoreConfig::paper(),
+        }
+    }
+
+    /// §6.1 with orientation weights 0.3: the values that run.
+    #[staticmethod]
+    fn sawyer() -> Self {
+        Self {
+            inner: CoreConfig::sawyer(),
+        }
+    }
+});
+
+config_methods!(
+    AdmittanceConfig,
+    CoreAdmittanceConfig<N>,
+    CoreAdmittanceConfig::paper(),
+    {
+        /// §7.1.
+        #[staticmethod]
+        fn paper() -> Self {
+            Self {
+                inner: CoreAdmittanceConfig::paper(),
+            }
+        }
+    }
+);

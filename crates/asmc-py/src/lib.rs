@@ -437,113 +437,77 @@ fn input(
     })
 }
 
-/// The ASMC controller (paper §3–4) for a 7-joint chain.
-#[pyclass(module = "asmc._core")]
-pub struct Asmc {
-    inner: CoreAsmc<N>,
+/// A controller class: construction from a chain and a config, `step`,
+/// `reset`, and any extra methods.
+macro_rules! controller_class {
+    ($(#[$doc:meta])* $name:ident, $core:ty, $config:ty, { $($extra:tt)* }) => {
+        $(#[$doc])*
+        #[pyclass(module = "asmc._core")]
+        pub struct $name {
+            inner: $core,
+        }
+
+        #[pymethods]
+        impl $name {
+            #[new]
+            fn new(chain: &Chain, config: &$config) -> PyResult<Self> {
+                <$core>::new(chain.inner.clone(), config.inner)
+                    .map(|inner| Self { inner })
+                    .map_err(|e| PyValueError::new_err(e.to_string()))
+            }
+
+            /// One tick: returns `(qdd, diagnostics)`; raises ControlFault
+            /// (stop the arm) or ValueError (bad argument).
+            #[pyo3(signature = (q, qd, wrench, reference, reference_velocity = None, reference_acceleration = None))]
+            #[allow(clippy::too_many_arguments)] // the Python signature
+            fn step<'py>(
+                &mut self,
+                py: Python<'py>,
+                q: &Bound<'py, PyAny>,
+                qd: &Bound<'py, PyAny>,
+                wrench: &Bound<'py, PyAny>,
+                reference: &Bound<'py, PyAny>,
+                reference_velocity: Option<&Bound<'py, PyAny>>,
+                reference_acceleration: Option<&Bound<'py, PyAny>>,
+            ) -> PyResult<Tick<'py>> {
+                let input = input(q, qd, wrench, reference, reference_velocity, reference_acceleration)?;
+                tick(py, input, |i| self.inner.step(i))
+            }
+
+            /// Start over (histories; the ASMC also resets weights and phase).
+            fn reset(&mut self) {
+                self.inner.reset();
+            }
+
+            $($extra)*
+        }
+    };
 }
 
-#[pymethods]
-impl Asmc {
-    #[new]
-    fn new(chain: &Chain, config: &config::AsmcConfig) -> PyResult<Self> {
-        CoreAsmc::new(chain.inner.clone(), config.inner)
-            .map(|inner| Self { inner })
-            .map_err(|e| PyValueError::new_err(e.to_string()))
-    }
+controller_class!(
+    /// The ASMC controller (paper §3–4) for a 7-joint chain.
+    Asmc, CoreAsmc<N>, config::AsmcConfig, {
+        /// `"approach"` or `"contact"`.
+        #[getter]
+        fn phase(&self) -> &'static str {
+            match self.inner.phase() {
+                Phase::Approach => "approach",
+                Phase::Contact => "contact",
+            }
+        }
 
-    /// One tick: returns `(qdd, diagnostics)`; raises ControlFault (stop the
-    /// arm) or ValueError (bad argument).
-    #[pyo3(signature = (q, qd, wrench, reference, reference_velocity = None, reference_acceleration = None))]
-    #[allow(clippy::too_many_arguments)] // the Python signature
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        wrench: &Bound<'py, PyAny>,
-        reference: &Bound<'py, PyAny>,
-        reference_velocity: Option<&Bound<'py, PyAny>>,
-        reference_acceleration: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Tick<'py>> {
-        let input = input(
-            q,
-            qd,
-            wrench,
-            reference,
-            reference_velocity,
-            reference_acceleration,
-        )?;
-        tick(py, input, |i| self.inner.step(i))
-    }
-
-    /// Start over (history, weights, phase).
-    fn reset(&mut self) {
-        self.inner.reset();
-    }
-
-    /// `"approach"` or `"contact"`.
-    #[getter]
-    fn phase(&self) -> &'static str {
-        match self.inner.phase() {
-            Phase::Approach => "approach",
-            Phase::Contact => "contact",
+        /// A copy of the configuration.
+        #[getter]
+        fn config(&self) -> config::AsmcConfig {
+            config::AsmcConfig { inner: *self.inner.config() }
         }
     }
+);
 
-    /// A copy of the configuration.
-    #[getter]
-    fn config(&self) -> config::AsmcConfig {
-        config::AsmcConfig {
-            inner: *self.inner.config(),
-        }
-    }
-}
-
-/// The admittance baseline (paper §5) for a 7-joint chain.
-#[pyclass(module = "asmc._core")]
-pub struct Admittance {
-    inner: CoreAdmittance<N>,
-}
-
-#[pymethods]
-impl Admittance {
-    #[new]
-    fn new(chain: &Chain, config: &config::AdmittanceConfig) -> PyResult<Self> {
-        CoreAdmittance::new(chain.inner.clone(), config.inner)
-            .map(|inner| Self { inner })
-            .map_err(|e| PyValueError::new_err(e.to_string()))
-    }
-
-    /// One tick: returns `(qdd, diagnostics)`.
-    #[pyo3(signature = (q, qd, wrench, reference, reference_velocity = None, reference_acceleration = None))]
-    #[allow(clippy::too_many_arguments)] // the Python signature
-    fn step<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        wrench: &Bound<'py, PyAny>,
-        reference: &Bound<'py, PyAny>,
-        reference_velocity: Option<&Bound<'py, PyAny>>,
-        reference_acceleration: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Tick<'py>> {
-        let input = input(
-            q,
-            qd,
-            wrench,
-            reference,
-            reference_velocity,
-            reference_acceleration,
-        )?;
-        tick(py, input, |i| self.inner.step(i))
-    }
-
-    /// Forget the reference history.
-    fn reset(&mut self) {
-        self.inner.reset();
-    }
-}
+controller_class!(
+    /// The admittance baseline (paper §5) for a 7-joint chain.
+    Admittance, CoreAdmittance<N>, config::AdmittanceConfig, {}
+);
 
 /// The extension module `asmc._core`.
 #[pymodule]
