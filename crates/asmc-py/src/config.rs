@@ -70,6 +70,44 @@ fn lookup<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Bound<'py, PyAny>>
     Ok(cur)
 }
 
+fn posture_dict<'py>(
+    py: Python<'py>,
+    p: &asmc_core::asmc::Posture<N>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("kv", p.kv)?;
+    d.set_item("kp", p.kp)?;
+    d.set_item("q0", p.q0.as_slice().to_vec())?;
+    Ok(d)
+}
+
+fn safety_dict<'py>(py: Python<'py>, s: &asmc_core::asmc::Safety) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("max_normal_force", s.max_normal_force)?;
+    d.set_item("max_lateral_force", s.max_lateral_force)?;
+    d.set_item("min_singular_value", s.min_singular_value)?;
+    Ok(d)
+}
+
+/// Sets a `posture.*` or `safety.*` key; `false` if `key` is neither.
+fn set_shared(
+    posture: &mut asmc_core::asmc::Posture<N>,
+    safety: &mut asmc_core::asmc::Safety,
+    key: &str,
+    v: &Bound<'_, PyAny>,
+) -> PyResult<bool> {
+    match key {
+        "posture.kv" => posture.kv = float(v, key)?,
+        "posture.kp" => posture.kp = float(v, key)?,
+        "posture.q0" => posture.q0 = SVector::from(floats::<N>(v, key)?),
+        "safety.max_normal_force" => safety.max_normal_force = float(v, key)?,
+        "safety.max_lateral_force" => safety.max_lateral_force = float(v, key)?,
+        "safety.min_singular_value" => safety.min_singular_value = float(v, key)?,
+        _ => return Ok(false),
+    }
+    Ok(true)
+}
+
 fn gain_mode_dict<'py>(py: Python<'py>, m: &GainMode) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     match m {
@@ -174,11 +212,7 @@ impl AsmcConfig {
         tr.set_item("max_position_error", c.tracking.max_position_error)?;
         tr.set_item("max_angle_error", c.tracking.max_angle_error)?;
         d.set_item("tracking", tr)?;
-        let p = PyDict::new(py);
-        p.set_item("kv", c.posture.kv)?;
-        p.set_item("kp", c.posture.kp)?;
-        p.set_item("q0", c.posture.q0.as_slice().to_vec())?;
-        d.set_item("posture", p)?;
+        d.set_item("posture", posture_dict(py, &c.posture)?)?;
         d.set_item("tolerance", c.tolerance)?;
         d.set_item("rate_filter_hz", c.rate_filter_hz)?;
         d.set_item("jacobian_error", c.jacobian_error)?;
@@ -188,15 +222,14 @@ impl AsmcConfig {
         a.set_item("switch_force", c.approach.switch_force)?;
         a.set_item("gain", c.approach.gain)?;
         d.set_item("approach", a)?;
-        let s = PyDict::new(py);
-        s.set_item("max_normal_force", c.safety.max_normal_force)?;
-        s.set_item("max_lateral_force", c.safety.max_lateral_force)?;
-        s.set_item("min_singular_value", c.safety.min_singular_value)?;
-        d.set_item("safety", s)?;
+        d.set_item("safety", safety_dict(py, &c.safety)?)?;
         Ok(d)
     }
 
     fn set(c: &mut CoreConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        if set_shared(&mut c.posture, &mut c.safety, key, v)? {
+            return Ok(());
+        }
         match key {
             "ts" => c.ts = float(v, key)?,
             "targets.fz_ref" => c.targets.fz_ref = float(v, key)?,
@@ -225,9 +258,6 @@ impl AsmcConfig {
             }
             "tracking.max_position_error" => c.tracking.max_position_error = float(v, key)?,
             "tracking.max_angle_error" => c.tracking.max_angle_error = float(v, key)?,
-            "posture.kv" => c.posture.kv = float(v, key)?,
-            "posture.kp" => c.posture.kp = float(v, key)?,
-            "posture.q0" => c.posture.q0 = SVector::from(floats::<N>(v, key)?),
             "tolerance" => c.tolerance = float(v, key)?,
             "rate_filter_hz" => {
                 c.rate_filter_hz = if v.is_none() {
@@ -241,9 +271,6 @@ impl AsmcConfig {
             "approach.speed" => c.approach.speed = float(v, key)?,
             "approach.switch_force" => c.approach.switch_force = float(v, key)?,
             "approach.gain" => c.approach.gain = float(v, key)?,
-            "safety.max_normal_force" => c.safety.max_normal_force = float(v, key)?,
-            "safety.max_lateral_force" => c.safety.max_lateral_force = float(v, key)?,
-            "safety.min_singular_value" => c.safety.min_singular_value = float(v, key)?,
             _ => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
         }
         Ok(())
@@ -268,23 +295,18 @@ impl AdmittanceConfig {
         d.set_item("cd", c.cd.to_vec())?;
         d.set_item("kd", c.kd.to_vec())?;
         d.set_item("ignore_lateral_forces", c.ignore_lateral_forces)?;
-        let p = PyDict::new(py);
-        p.set_item("kv", c.posture.kv)?;
-        p.set_item("kp", c.posture.kp)?;
-        p.set_item("q0", c.posture.q0.as_slice().to_vec())?;
-        d.set_item("posture", p)?;
+        d.set_item("posture", posture_dict(py, &c.posture)?)?;
         d.set_item("tolerance", c.tolerance)?;
         d.set_item("jacobian_error", c.jacobian_error)?;
-        let s = PyDict::new(py);
-        s.set_item("max_normal_force", c.safety.max_normal_force)?;
-        s.set_item("max_lateral_force", c.safety.max_lateral_force)?;
-        s.set_item("min_singular_value", c.safety.min_singular_value)?;
-        d.set_item("safety", s)?;
+        d.set_item("safety", safety_dict(py, &c.safety)?)?;
         d.set_item("lateral_limits", c.lateral_limits.to_vec())?;
         Ok(d)
     }
 
     fn set(c: &mut CoreAdmittanceConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        if set_shared(&mut c.posture, &mut c.safety, key, v)? {
+            return Ok(());
+        }
         match key {
             "ts" => c.ts = float(v, key)?,
             "fz_ref" => c.fz_ref = float(v, key)?,
@@ -292,14 +314,8 @@ impl AdmittanceConfig {
             "cd" => c.cd = floats::<6>(v, key)?,
             "kd" => c.kd = floats::<6>(v, key)?,
             "ignore_lateral_forces" => c.ignore_lateral_forces = boolean(v, key)?,
-            "posture.kv" => c.posture.kv = float(v, key)?,
-            "posture.kp" => c.posture.kp = float(v, key)?,
-            "posture.q0" => c.posture.q0 = SVector::from(floats::<N>(v, key)?),
             "tolerance" => c.tolerance = float(v, key)?,
             "jacobian_error" => c.jacobian_error = float(v, key)?,
-            "safety.max_normal_force" => c.safety.max_normal_force = float(v, key)?,
-            "safety.max_lateral_force" => c.safety.max_lateral_force = float(v, key)?,
-            "safety.min_singular_value" => c.safety.min_singular_value = float(v, key)?,
             "lateral_limits" => c.lateral_limits = floats::<2>(v, key)?,
             _ => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
         }
