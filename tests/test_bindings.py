@@ -167,3 +167,26 @@ def test_import_works_without_mujoco():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "Chain"
+
+
+def test_solve_hierarchy_matches_a_literal_numpy_hierarchy():
+    rng = np.random.default_rng(9)
+    for _ in range(50):
+        a1 = rng.standard_normal((5, 7))
+        active = [True, True, True, bool(rng.integers(2)), bool(rng.integers(2))]
+        a2 = rng.standard_normal((6, 2)) @ rng.standard_normal((2, 7)) + rng.standard_normal((6, 7)) * rng.integers(2)
+        b1, b2, b3 = rng.standard_normal(5), rng.standard_normal(6), rng.standard_normal(7)
+        qdd, ranks = asmc.solve_hierarchy([(a1, b1, active), (a2, b2), (np.eye(7), b3)])
+        masked = a1 * np.array(active)[:, None]
+        expect, proj = np.zeros(7), np.eye(7)
+        for a, b in [(masked, b1 * np.array(active)), (a2, b2), (np.eye(7), b3)]:
+            an = a @ proj
+            p = numpy_pinv(an)
+            expect = expect + p @ (b - a @ expect)
+            proj = proj @ (np.eye(7) - p @ an)
+        np.testing.assert_allclose(qdd, expect, atol=1e-9 * max(1.0, np.linalg.norm(expect)))
+        assert ranks[0] == sum(active)
+    with pytest.raises(ValueError, match=re.escape("tasks[1].A: expected shape (m, 7)")):
+        asmc.solve_hierarchy([(np.eye(7), np.zeros(7)), (np.zeros((3, 4)), np.zeros(3))])
+    with pytest.raises(ValueError, match=re.escape("tasks[0].b: expected a float64 array of shape (7,)")):
+        asmc.solve_hierarchy([(np.eye(7), np.zeros(6))])

@@ -31,6 +31,7 @@ from asmc._core import (
     Diagnostics,
     Kinematics,
     pseudo_inverse,
+    solve_hierarchy,
     with_jacobian_error,
 )
 
@@ -46,5 +47,6 @@ __all__ = [
     "Diagnostics",
     "Kinematics",
     "pseudo_inverse",
+    "solve_hierarchy",
     "with_jacobian_error",
 ]

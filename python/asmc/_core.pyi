@@ -20,6 +20,7 @@ __all__ = [
     "Diagnostics",
     "Kinematics",
     "pseudo_inverse",
+    "solve_hierarchy",
     "with_jacobian_error",
 ]
 
@@ -158,4 +159,7 @@ class Admittance:
     def reset(self) -> None: ...
 
 def pseudo_inverse(a: _Array, tolerance: float = 1e-09) -> tuple[_Array, int]: ...
+def solve_hierarchy(
+    tasks: list[tuple[_Array, _Array] | tuple[_Array, _Array, list[bool]]], tolerance: float = 1e-09
+) -> tuple[_Array, list[int]]: ...
 def with_jacobian_error(jn: _Array, je: float) -> _Array: ...

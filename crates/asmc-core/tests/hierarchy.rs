@@ -210,6 +210,11 @@ fn check_against_oracle(p: &Problem) -> bool {
     if o.conditions.iter().any(|&c| c > MAX_CONDITION) {
         return false;
     }
+    let a_norms = [
+        p.a1.norm(),
+        p.a2.norm(),
+        p.a3.map_or(7f64.sqrt(), |a| a.norm()),
+    ];
     let scale = o.qdd.norm().max(1.0);
     assert_eq!(f.ranks, o.ranks, "ranks differ for {p:?}");
     assert!(
@@ -218,7 +223,7 @@ fn check_against_oracle(p: &Problem) -> bool {
         f.qdd.as_slice(),
         o.qdd.as_slice()
     );
-    for i in 0..3 {
+    for (i, a_norm) in a_norms.iter().enumerate() {
         assert!(
             close(
                 f.contributions[i].as_slice(),
@@ -228,7 +233,8 @@ fn check_against_oracle(p: &Problem) -> bool {
             "level {} contribution",
             i + 1
         );
-        let res_scale = scale.max(o.residuals[i].norm());
+        // δr = A δq̈: the residual is held to what the q̈ bound implies.
+        let res_scale = scale * (1.0 + a_norm);
         assert!(
             close(
                 f.residuals[i].as_slice(),
@@ -260,7 +266,7 @@ fn check_against_oracle(p: &Problem) -> bool {
 const ORACLE_FAMILIES: [u8; 5] = [0, 1, 2, 3, 5];
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12_000, max_global_rejects: 2_000, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { max_global_rejects: 2_000, ..common::proptest_config(12_000) })]
 
     /// 12 000 random problems compared, about 2400 per family (ill-conditioned
     /// draws are replaced by new ones; there are about 1 in 100).
@@ -283,7 +289,7 @@ fn few_problems_are_too_ill_conditioned_to_compare() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(500))]
+    #![proptest_config(common::proptest_config(500))]
 
     /// Changing level 2 or 3 never changes level 1's residual; changing level
     /// 3 never changes level 2's.
@@ -369,7 +375,7 @@ fn penrose<const R: usize, const C: usize>(a: &SMatrix<f64, R, C>) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(1000))]
+    #![proptest_config(common::proptest_config(1000))]
 
     /// The four Penrose conditions, and agreement with the oracle's SVD
     /// pseudoinverse, for every shape the controllers use, full and
@@ -512,4 +518,16 @@ fn masked_rows_are_zero_rows_and_switch_tick_by_tick() {
     let l = h.add_task(&a, &b, RowMask::NONE).unwrap();
     assert_eq!((l.rank, h.null_space_dim()), (0, N));
     assert_eq!(h.solution(), SVector::<f64, N>::zeros());
+}
+
+/// A draw that once failed in CI: an infeasible level 2 with a large
+/// residual (|r| ≈ 324), where the residual must be compared with what the
+/// q̈ agreement implies (δr = A δq̈), not relative to |r| alone.
+#[test]
+fn a_large_residual_case_from_ci() {
+    let seed = 8_444_523_420_562_134_434u64;
+    assert!(check_against_oracle(&problem(
+        seed,
+        ORACLE_FAMILIES[(seed % 5) as usize]
+    )));
 }

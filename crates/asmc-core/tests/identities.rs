@@ -158,7 +158,7 @@ fn sawyer_state() -> impl Strategy<Value = (SVector<f64, 7>, SVector<f64, 7>)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(common::proptest_config(300))]
 
     #[test]
     fn sawyer_identities((q, qd) in sawyer_state()) {

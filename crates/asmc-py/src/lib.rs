@@ -294,6 +294,69 @@ fn unreachable_rows<T>(m: usize) -> PyResult<T> {
     )))
 }
 
+/// The task-priority hierarchy (7)–(8) over 7 joints: `tasks` is a list of
+/// `(A, b)` or `(A, b, active)` from the highest priority down, `A` of shape
+/// (m, 7) with m ≤ 8, `b` of shape (m,), `active` m booleans (inactive rows
+/// count as zero rows). Returns `(qdd, ranks)`.
+#[pyfunction]
+#[pyo3(signature = (tasks, tolerance = 1e-9))] // asmc_core::hierarchy::DEFAULT_TOLERANCE
+fn solve_hierarchy<'py>(
+    py: Python<'py>,
+    tasks: Vec<Bound<'py, PyAny>>,
+    tolerance: f64,
+) -> PyResult<(Bound<'py, PyArray1<f64>>, Vec<usize>)> {
+    let mut h = asmc_core::Hierarchy::<N>::new(tolerance)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let mut ranks = Vec::with_capacity(tasks.len());
+    for (level, task) in tasks.iter().enumerate() {
+        let name = format!("tasks[{level}]");
+        let parts: Vec<Bound<'py, PyAny>> = task.extract().map_err(|_| {
+            PyValueError::new_err(format!("{name}: expected a tuple (A, b) or (A, b, active)"))
+        })?;
+        if parts.len() != 2 && parts.len() != 3 {
+            return Err(PyValueError::new_err(format!(
+                "{name}: expected 2 or 3 items, got {}",
+                parts.len()
+            )));
+        }
+        let (rows, cols, data) = arrays::matrix_any(&parts[0], &format!("{name}.A"))?;
+        if cols != N || rows == 0 || rows > 8 {
+            return Err(PyValueError::new_err(format!(
+                "{name}.A: expected shape (m, 7), 1 <= m <= 8, got ({rows}, {cols})"
+            )));
+        }
+        let mask = match parts.get(2) {
+            Some(active) => {
+                let active: Vec<bool> = active.extract().map_err(|_| {
+                    PyValueError::new_err(format!("{name}.active: expected {rows} booleans"))
+                })?;
+                if active.len() != rows {
+                    return Err(PyValueError::new_err(format!(
+                        "{name}.active: expected {rows} booleans, got {}",
+                        active.len()
+                    )));
+                }
+                asmc_core::RowMask::from_bools(&active)
+            }
+            None => asmc_core::RowMask::ALL,
+        };
+        macro_rules! level {
+            ($($m:literal)*) => {
+                match rows {
+                    $($m => {
+                        let a = SMatrix::<f64, $m, N>::from_row_slice(&data);
+                        let b = vector::<$m>(&parts[1], &format!("{name}.b"))?;
+                        h.add_task(&a, &b, mask).map_err(|e| PyValueError::new_err(e.to_string()))?.rank
+                    })*
+                    _ => return unreachable_rows(rows),
+                }
+            };
+        }
+        ranks.push(level!(1 2 3 4 5 6 7 8));
+    }
+    Ok((vector_out(py, &h.solution()), ranks))
+}
+
 /// `Jn + je S ∘ |Jn|`, eq. (45), for a (6, 7) Jacobian.
 #[pyfunction]
 fn with_jacobian_error<'py>(
@@ -525,5 +588,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<config::AdmittanceConfig>()?;
     m.add_function(wrap_pyfunction!(pseudo_inverse, m)?)?;
     m.add_function(wrap_pyfunction!(with_jacobian_error, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_hierarchy, m)?)?;
     Ok(())
 }

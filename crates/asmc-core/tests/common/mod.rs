@@ -7,6 +7,21 @@ pub mod random;
 
 use asmc_core::Chain;
 
+/// A proptest configuration with `cases` cases and a fixed seed, so that
+/// every run (and CI) explores the same inputs; `PROPTEST_RNG_SEED` can
+/// still choose another.
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    let seed = std::env::var("PROPTEST_RNG_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x00a5_3c00);
+    proptest::test_runner::Config {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        ..proptest::test_runner::Config::default()
+    }
+}
+
 /// The project's Sawyer URDF.
 pub const SAWYER_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/sawyer.urdf");
 /// Committed reference data (written by `tests/mujoco_reference.py`).
