@@ -34,8 +34,8 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 
 use crate::Chain;
 use crate::asmc::{
-    ConfigError, Diagnostics, Fault, Input, Output, Phase, Posture, Safety, check_input,
-    hierarchy_for, reference_derivatives, reference_pose, wrap_pose_difference,
+    ConfigError, Diagnostics, Fault, Input, Output, Phase, Posture, Safety, check_finite,
+    check_input, hierarchy_for, reference_derivatives, reference_pose, wrap_pose_difference,
 };
 use crate::constraints::{ContactTargets, LEVEL1_ROWS, constraint_values};
 use crate::hierarchy::{Hierarchy, RowMask};
@@ -247,12 +247,7 @@ impl<const N: usize> Admittance<N> {
         let l1 = h.add_task(&a1, &b1, RowMask::ALL)?;
         let l3 = h.add_identity_task(&b3)?;
         let qdd = h.solution();
-        if let Some(index) = qdd.iter().position(|v| !v.is_finite()) {
-            return Err(Fault::NonFinite {
-                field: "qdd",
-                index,
-            });
-        }
+        check_finite(qdd.as_slice(), "qdd")?;
         self.history = Some((p_ref, pd_ref));
 
         let targets = ContactTargets {

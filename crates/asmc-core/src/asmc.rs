@@ -721,12 +721,7 @@ impl<const N: usize> Asmc<N> {
         let l2 = h.add_task(&j, &b2, mask2)?;
         let l3 = h.add_identity_task(&b3)?;
         let qdd = h.solution();
-        if let Some(index) = qdd.iter().position(|v| !v.is_finite()) {
-            return Err(Fault::NonFinite {
-                field: "qdd",
-                index,
-            });
-        }
+        check_finite(qdd.as_slice(), "qdd")?;
 
         // Commit the state only now (a fault leaves it untouched).
         self.weights = weights;
@@ -880,7 +875,8 @@ pub(crate) fn check_input<const N: usize>(input: &Input<N>, safety: &Safety) -> 
     Ok(())
 }
 
-fn check_finite(x: &[f64], field: &'static str) -> Result<(), Fault> {
+/// `Fault::NonFinite` naming `field` and the first bad index, if any.
+pub(crate) fn check_finite(x: &[f64], field: &'static str) -> Result<(), Fault> {
     match x.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(Fault::NonFinite { field, index }),
         None => Ok(()),
