@@ -1,6 +1,6 @@
 """Cost of one `Asmc.step` called from Python, argument conversion included,
 beside a no-op call into the extension and the NumPy reference tick of the
-tests, in one run.
+tests, in one run; and the cost of recording a tick to MCAP.
 
     python3 benches/python_step.py
 """
@@ -49,5 +49,25 @@ def main() -> None:
     print(f"NumPy reference tick (+ MuJoCo):  {reference:8.2f} us")
 
 
+def recorder_cost() -> None:
+    """Cost of recording one tick (all topics) beside the step itself."""
+    import tempfile
+
+    chain = asmc.Chain.from_urdf(str(ref.URDF), "right_arm_base_link", "tool_tip")
+    cfg = asmc.AsmcConfig.sawyer()
+    cfg["approach.enabled"] = False
+    ctl = asmc.Asmc(chain, cfg)
+    q = np.array(cfg["posture.q0"])
+    qd = np.zeros(7)
+    f = np.array([1.0, -2.0, -14.0, 0.02, -0.01, 0.0])
+    p = chain.kinematics(q).pose_vector
+    qdd, d = ctl.step(q, qd, f, p)
+    with tempfile.TemporaryDirectory() as tmp, asmc.Recorder(f"{tmp}/bench.mcap") as rec:
+        clock = iter(range(10**9))
+        record = median_us(lambda: rec.record(0.02 * next(clock), q, qd, qdd, qd, f, p, d), 5000)
+    print(f"Recorder.record (9 topics, zstd): {record:8.2f} us per tick")
+
+
 if __name__ == "__main__":
     main()
+    recorder_cost()

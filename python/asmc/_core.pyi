@@ -19,6 +19,7 @@ __all__ = [
     "ControlFault",
     "Diagnostics",
     "Kinematics",
+    "Recorder",
     "pseudo_inverse",
     "solve_hierarchy",
     "with_jacobian_error",
@@ -157,6 +158,26 @@ class Admittance:
         reference_acceleration: _Array | None = None,
     ) -> tuple[_Array, Diagnostics]: ...
     def reset(self) -> None: ...
+
+@final
+class Recorder:
+    def __new__(cls, path: str, metadata: dict[str, str] | None = None) -> Recorder: ...
+    def record(
+        self,
+        time: float,
+        q: _Array,
+        qd: _Array,
+        qdd: _Array,
+        qd_command: _Array,
+        wrench: _Array,
+        reference: _Array,
+        diagnostics: Diagnostics,
+    ) -> None: ...
+    def log(self, time: float, level: str, message: str) -> None: ...
+    def set_flush_interval(self, seconds: float) -> None: ...
+    def close(self) -> None: ...
+    def __enter__(self) -> Recorder: ...
+    def __exit__(self, *_args: object) -> bool: ...
 
 def pseudo_inverse(a: _Array, tolerance: float = 1e-09) -> tuple[_Array, int]: ...
 def solve_hierarchy(

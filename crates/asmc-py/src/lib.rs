@@ -7,6 +7,7 @@
 
 mod arrays;
 mod config;
+mod recorder;
 
 use asmc_core::admittance::Admittance as CoreAdmittance;
 use asmc_core::asmc::{
@@ -586,6 +587,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Admittance>()?;
     m.add_class::<config::AsmcConfig>()?;
     m.add_class::<config::AdmittanceConfig>()?;
+    m.add_class::<recorder::Recorder>()?;
     m.add_function(wrap_pyfunction!(pseudo_inverse, m)?)?;
     m.add_function(wrap_pyfunction!(with_jacobian_error, m)?)?;
     m.add_function(wrap_pyfunction!(solve_hierarchy, m)?)?;

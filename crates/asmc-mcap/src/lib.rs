@@ -1,0 +1,388 @@
+//! MCAP recording of controller runs, readable by Foxglove without set-up.
+//!
+//! One [`Recorder`] per run. Log time is the robot's or the simulation's time
+//! (seconds from the start, passed in), so the same run gives the same file.
+//! Chunks are zstd-compressed and closed at least once per second of log
+//! time ([`Recorder::flush_interval`]), so a process killed mid-run leaves
+//! a file that a streaming MCAP reader reads up to the last complete chunk.
+//!
+//! # Topics
+//!
+//! | topic | schema | content |
+//! |---|---|---|
+//! | `/joint_states` | `asmc.JointState` (JSON) | `position`, `velocity` (measured), `acceleration_command` (q̈c), `velocity_command` |
+//! | `/wrench` | `asmc.Wrench` (JSON) | `fx fy fz` (N), `tx ty tz` (N·m): environment on tool, tool frame |
+//! | `/pose` | `foxglove.PoseInFrame` | measured tool pose in the base frame |
+//! | `/reference` | `foxglove.PoseInFrame` | reference pose |
+//! | `/asmc/sigma` | `asmc.Constraints` (JSON) | σ of the rows z, alpha, beta, x, y |
+//! | `/asmc/phi` | `asmc.Constraints` (JSON) | φ of the same rows |
+//! | `/asmc/gains` | `asmc.Gains` (JSON) | `weights` W̄ and `effective` W̄u⁺ per row, `band_per_stiffness` |
+//! | `/asmc/status` | `asmc.Status` (JSON) | `phase`, `active` rows, `rank_level1`, residual norms per level |
+//! | `/log` | `foxglove.Log` | events and faults |
+//!
+//! Run metadata (scenario, config, versions, seed) go into an MCAP metadata
+//! record named `run`.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Seek, Write};
+use std::path::Path;
+
+use asmc_core::asmc::{Diagnostics, Phase};
+use asmc_core::kinematics::rotation_from_rpy;
+use nalgebra::{Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
+use serde_json::{Value, json};
+
+pub use mcap::McapError;
+
+/// Errors of the recorder (the MCAP writer's, with I/O).
+pub type Result<T> = std::result::Result<T, McapError>;
+
+/// Severity of a `/log` message (foxglove.Log levels).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// Debugging detail.
+    Debug = 1,
+    /// An event (phase change, run start).
+    Info = 2,
+    /// Something unusual.
+    Warning = 3,
+    /// A fault: the arm was stopped.
+    Error = 4,
+}
+
+/// One control tick, as recorded.
+#[derive(Debug, Clone, Copy)]
+pub struct Tick<'a, const N: usize> {
+    /// Log time, s from the start of the run.
+    pub time: f64,
+    /// Measured joint positions, rad.
+    pub q: &'a SVector<f64, N>,
+    /// Measured joint velocities, rad/s.
+    pub qd: &'a SVector<f64, N>,
+    /// Commanded accelerations q̈c, rad/s².
+    pub qdd: &'a SVector<f64, N>,
+    /// Commanded velocities sent to the joints, rad/s.
+    pub qd_command: &'a SVector<f64, N>,
+    /// Measured wrench (environment on tool, tool frame), N and N·m.
+    pub wrench: &'a Vector6<f64>,
+    /// Reference pose `[x y z α β γ]`, m and rad.
+    pub reference: &'a Vector6<f64>,
+    /// The tick's diagnostics (its `pose` is the measured pose).
+    pub diagnostics: &'a Diagnostics<N>,
+}
+
+struct Channels {
+    joint_states: u16,
+    wrench: u16,
+    pose: u16,
+    reference: u16,
+    sigma: u16,
+    phi: u16,
+    gains: u16,
+    status: u16,
+    log: u16,
+}
+
+/// Writes a run to an MCAP file.
+pub struct Recorder<W: Write + Seek> {
+    writer: mcap::Writer<W>,
+    channels: Channels,
+    sequence: u32,
+    last_flush: u64,
+    flush_interval: u64,
+    frame: String,
+}
+
+const ROWS: [&str; 5] = ["z", "alpha", "beta", "x", "y"];
+
+fn json_schema(props: &[(&str, Value)]) -> Vec<u8> {
+    let properties: serde_json::Map<String, Value> = props
+        .iter()
+        .map(|(k, v)| ((*k).to_owned(), v.clone()))
+        .collect();
+    json!({"type": "object", "properties": properties})
+        .to_string()
+        .into_bytes()
+}
+
+fn numbers() -> Value {
+    json!({"type": "array", "items": {"type": "number"}})
+}
+
+fn number() -> Value {
+    json!({"type": "number"})
+}
+
+fn rows_schema() -> Vec<u8> {
+    let props: Vec<(&str, Value)> = ROWS.iter().map(|r| (*r, number())).collect();
+    json_schema(&props)
+}
+
+fn pose_schema() -> Vec<u8> {
+    let xyz =
+        json!({"type": "object", "properties": {"x": number(), "y": number(), "z": number()}});
+    let quat = json!({"type": "object", "properties": {"x": number(), "y": number(), "z": number(), "w": number()}});
+    let time = json!({"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}});
+    json_schema(&[
+        ("timestamp", time),
+        ("frame_id", json!({"type": "string"})),
+        (
+            "pose",
+            json!({"type": "object", "properties": {"position": xyz, "orientation": quat}}),
+        ),
+    ])
+}
+
+fn log_schema() -> Vec<u8> {
+    let time = json!({"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}});
+    json_schema(&[
+        ("timestamp", time),
+        ("level", json!({"type": "integer"})),
+        ("message", json!({"type": "string"})),
+        ("name", json!({"type": "string"})),
+        ("file", json!({"type": "string"})),
+        ("line", json!({"type": "integer"})),
+    ])
+}
+
+fn nanos(t: f64) -> u64 {
+    if t.is_finite() && t > 0.0 {
+        (t * 1e9).round() as u64
+    } else {
+        0
+    }
+}
+
+fn stamp(t: u64) -> Value {
+    json!({"sec": t / 1_000_000_000, "nsec": t % 1_000_000_000})
+}
+
+fn list<const L: usize>(v: &SVector<f64, L>) -> Value {
+    Value::from(v.as_slice().to_vec())
+}
+
+fn rows(v: &SVector<f64, 5>) -> Value {
+    let m: serde_json::Map<String, Value> = ROWS
+        .iter()
+        .zip(v.iter())
+        .map(|(k, x)| ((*k).to_owned(), json!(x)))
+        .collect();
+    Value::Object(m)
+}
+
+impl Recorder<BufWriter<File>> {
+    /// A recorder writing to a new file at `path`, with `metadata` (e.g.
+    /// scenario, config as JSON, versions, seed) in a `run` metadata record.
+    pub fn create(path: impl AsRef<Path>, metadata: &BTreeMap<String, String>) -> Result<Self> {
+        let file = File::create(path)?;
+        Self::new(BufWriter::new(file), metadata)
+    }
+}
+
+impl<W: Write + Seek> Recorder<W> {
+    /// A recorder on any seekable writer.
+    pub fn new(w: W, metadata: &BTreeMap<String, String>) -> Result<Self> {
+        let mut writer = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .library(concat!("asmc-mcap ", env!("CARGO_PKG_VERSION")))
+            .chunk_size(Some(1 << 20))
+            .create(w)?;
+        let none = BTreeMap::new();
+        let channel =
+            |w: &mut mcap::Writer<W>, topic: &str, schema: &str, data: Vec<u8>| -> Result<u16> {
+                let id = w.add_schema(schema, "jsonschema", &data)?;
+                w.add_channel(id, topic, "json", &none)
+            };
+        let joint = json_schema(&[
+            ("position", numbers()),
+            ("velocity", numbers()),
+            ("acceleration_command", numbers()),
+            ("velocity_command", numbers()),
+        ]);
+        let wrench_props: Vec<(&str, Value)> = ["fx", "fy", "fz", "tx", "ty", "tz"]
+            .iter()
+            .map(|k| (*k, number()))
+            .collect();
+        let gains = json_schema(&[
+            ("weights", json!({"type": "object"})),
+            ("effective", json!({"type": "object"})),
+            ("band_per_stiffness", json!({"type": "object"})),
+        ]);
+        let status = json_schema(&[
+            ("phase", json!({"type": "string"})),
+            ("active", json!({"type": "object"})),
+            ("rank_level1", json!({"type": "integer"})),
+            ("residual_norms", numbers()),
+        ]);
+        let channels = Channels {
+            joint_states: channel(&mut writer, "/joint_states", "asmc.JointState", joint)?,
+            wrench: channel(
+                &mut writer,
+                "/wrench",
+                "asmc.Wrench",
+                json_schema(&wrench_props),
+            )?,
+            pose: channel(&mut writer, "/pose", "foxglove.PoseInFrame", pose_schema())?,
+            reference: channel(
+                &mut writer,
+                "/reference",
+                "foxglove.PoseInFrame",
+                pose_schema(),
+            )?,
+            sigma: channel(
+                &mut writer,
+                "/asmc/sigma",
+                "asmc.Constraints",
+                rows_schema(),
+            )?,
+            phi: channel(&mut writer, "/asmc/phi", "asmc.Constraints", rows_schema())?,
+            gains: channel(&mut writer, "/asmc/gains", "asmc.Gains", gains)?,
+            status: channel(&mut writer, "/asmc/status", "asmc.Status", status)?,
+            log: channel(&mut writer, "/log", "foxglove.Log", log_schema())?,
+        };
+        writer.write_metadata(&mcap::records::Metadata {
+            name: "run".into(),
+            metadata: metadata.clone(),
+        })?;
+        Ok(Self {
+            writer,
+            channels,
+            sequence: 0,
+            last_flush: 0,
+            flush_interval: 1_000_000_000,
+            frame: "base".into(),
+        })
+    }
+
+    /// Close the current chunk at least this often (log time, s; default 1).
+    pub fn flush_interval(&mut self, seconds: f64) {
+        self.flush_interval = nanos(seconds).max(1);
+    }
+
+    /// The frame id of the recorded poses (default `"base"`).
+    pub fn frame_id(&mut self, frame: &str) {
+        self.frame = frame.to_owned();
+    }
+
+    fn write(&mut self, channel: u16, t: u64, message: &Value) -> Result<()> {
+        self.sequence = self.sequence.wrapping_add(1);
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time: t,
+            publish_time: t,
+        };
+        self.writer
+            .write_to_known_channel(&header, message.to_string().as_bytes())
+    }
+
+    fn pose_message(&self, t: u64, position: &Vector3<f64>, rotation: &Rotation3<f64>) -> Value {
+        let q = UnitQuaternion::from_rotation_matrix(rotation);
+        json!({
+            "timestamp": stamp(t),
+            "frame_id": self.frame,
+            "pose": {
+                "position": {"x": position.x, "y": position.y, "z": position.z},
+                "orientation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w},
+            },
+        })
+    }
+
+    /// Record one control tick on every topic.
+    pub fn record<const N: usize>(&mut self, tick: &Tick<'_, N>) -> Result<()> {
+        let t = nanos(tick.time);
+        let d = tick.diagnostics;
+        let c = &self.channels;
+        let (joint, wrench, pose, reference, sigma, phi, gains, status) = (
+            c.joint_states,
+            c.wrench,
+            c.pose,
+            c.reference,
+            c.sigma,
+            c.phi,
+            c.gains,
+            c.status,
+        );
+        self.write(
+            joint,
+            t,
+            &json!({
+                "position": list(tick.q),
+                "velocity": list(tick.qd),
+                "acceleration_command": list(tick.qdd),
+                "velocity_command": list(tick.qd_command),
+            }),
+        )?;
+        let w = tick.wrench;
+        self.write(
+            wrench,
+            t,
+            &json!({"fx": w[0], "fy": w[1], "fz": w[2], "tx": w[3], "ty": w[4], "tz": w[5]}),
+        )?;
+        let p = &d.pose;
+        let m = self.pose_message(
+            t,
+            &Vector3::new(p[0], p[1], p[2]),
+            &rotation_from_rpy(&Vector3::new(p[3], p[4], p[5])),
+        );
+        self.write(pose, t, &m)?;
+        let r = tick.reference;
+        let m = self.pose_message(
+            t,
+            &Vector3::new(r[0], r[1], r[2]),
+            &rotation_from_rpy(&Vector3::new(r[3], r[4], r[5])),
+        );
+        self.write(reference, t, &m)?;
+        self.write(sigma, t, &rows(&d.sigma))?;
+        self.write(phi, t, &rows(&d.phi))?;
+        self.write(
+            gains,
+            t,
+            &json!({"weights": rows(&d.weights), "effective": rows(&d.gains), "band_per_stiffness": rows(&d.band_per_stiffness)}),
+        )?;
+        let active: serde_json::Map<String, Value> = ROWS
+            .iter()
+            .enumerate()
+            .map(|(i, k)| ((*k).to_owned(), json!(d.active.contains(i))))
+            .collect();
+        self.write(
+            status,
+            t,
+            &json!({
+                "phase": match d.phase { Phase::Approach => "approach", Phase::Contact => "contact" },
+                "active": active,
+                "rank_level1": d.rank_level1,
+                "residual_norms": [d.residual_level1.norm(), d.residual_level2.norm(), d.residual_level3.norm()],
+            }),
+        )?;
+        self.maybe_flush(t)
+    }
+
+    /// A `/log` message (events, faults).
+    pub fn log(&mut self, time: f64, level: Level, message: &str) -> Result<()> {
+        let t = nanos(time);
+        let log = self.channels.log;
+        self.write(
+            log,
+            t,
+            &json!({"timestamp": stamp(t), "level": level as u8, "message": message, "name": "asmc", "file": "", "line": 0}),
+        )?;
+        self.maybe_flush(t)
+    }
+
+    fn maybe_flush(&mut self, t: u64) -> Result<()> {
+        if t.saturating_sub(self.last_flush) >= self.flush_interval {
+            self.writer.flush()?;
+            self.last_flush = t;
+        }
+        Ok(())
+    }
+
+    /// Write the summary and close the file.
+    pub fn finish(mut self) -> Result<()> {
+        self.writer.finish()?;
+        Ok(())
+    }
+}

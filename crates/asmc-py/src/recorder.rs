@@ -1,0 +1,130 @@
+//! `asmc.Recorder`: the MCAP recorder of `asmc-mcap` for Python runs.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+
+use asmc_mcap::{Level, Recorder as CoreRecorder, Tick};
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+
+use crate::arrays::vector;
+use crate::{AsmcError, Diagnostics, N};
+
+fn io(e: asmc_mcap::McapError) -> PyErr {
+    PyOSError::new_err(e.to_string())
+}
+
+/// Records a run to an MCAP file that Foxglove opens (topics in the Rust
+/// docs of `asmc-mcap`); chunks are closed every second of log time, so a
+/// killed run still leaves a readable file. Use as a context manager.
+#[pyclass(module = "asmc._core")]
+pub struct Recorder {
+    inner: Option<CoreRecorder<BufWriter<File>>>,
+}
+
+impl Recorder {
+    fn open(&mut self) -> PyResult<&mut CoreRecorder<BufWriter<File>>> {
+        self.inner
+            .as_mut()
+            .ok_or_else(|| AsmcError::new_err("the recorder is closed"))
+    }
+}
+
+#[pymethods]
+impl Recorder {
+    /// A new file at `path`; `metadata` (str → str) goes into the `run`
+    /// metadata record.
+    #[new]
+    #[pyo3(signature = (path, metadata = None))]
+    fn new(path: &str, metadata: Option<BTreeMap<String, String>>) -> PyResult<Self> {
+        let inner = CoreRecorder::create(path, &metadata.unwrap_or_default()).map_err(io)?;
+        Ok(Self { inner: Some(inner) })
+    }
+
+    /// Record one tick at `time` (s of robot or simulation time).
+    #[allow(clippy::too_many_arguments)] // the Python signature
+    fn record(
+        &mut self,
+        time: f64,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
+        qdd: &Bound<'_, PyAny>,
+        qd_command: &Bound<'_, PyAny>,
+        wrench: &Bound<'_, PyAny>,
+        reference: &Bound<'_, PyAny>,
+        diagnostics: &Diagnostics,
+    ) -> PyResult<()> {
+        if !time.is_finite() || time < 0.0 {
+            return Err(PyValueError::new_err(format!(
+                "time: must be finite and >= 0, not {time}"
+            )));
+        }
+        let (q, qd, qdd, qd_command) = (
+            vector::<N>(q, "q")?,
+            vector::<N>(qd, "qd")?,
+            vector::<N>(qdd, "qdd")?,
+            vector::<N>(qd_command, "qd_command")?,
+        );
+        let (wrench, reference) = (
+            vector::<6>(wrench, "wrench")?,
+            vector::<6>(reference, "reference")?,
+        );
+        let tick = Tick {
+            time,
+            q: &q,
+            qd: &qd,
+            qdd: &qdd,
+            qd_command: &qd_command,
+            wrench: &wrench,
+            reference: &reference,
+            diagnostics: &diagnostics.inner,
+        };
+        self.open()?.record(&tick).map_err(io)
+    }
+
+    /// A `/log` message; `level` is "debug", "info", "warning" or "error".
+    fn log(&mut self, time: f64, level: &str, message: &str) -> PyResult<()> {
+        let level = match level {
+            "debug" => Level::Debug,
+            "info" => Level::Info,
+            "warning" => Level::Warning,
+            "error" => Level::Error,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "level: debug, info, warning or error, not {other:?}"
+                )));
+            }
+        };
+        self.open()?.log(time, level, message).map_err(io)
+    }
+
+    /// Close a chunk at least every `seconds` of log time (default 1).
+    fn set_flush_interval(&mut self, seconds: f64) -> PyResult<()> {
+        if !(seconds.is_finite() && seconds > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "seconds: must be finite and > 0, not {seconds}"
+            )));
+        }
+        self.open()?.flush_interval(seconds);
+        Ok(())
+    }
+
+    /// Write the summary and close the file (again: no-op).
+    fn close(&mut self) -> PyResult<()> {
+        match self.inner.take() {
+            Some(r) => r.finish().map_err(io),
+            None => Ok(()),
+        }
+    }
+
+    fn __enter__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    #[pyo3(signature = (*_args))]
+    fn __exit__(&mut self, _args: &Bound<'_, pyo3::types::PyTuple>) -> PyResult<bool> {
+        self.close()?;
+        Ok(false)
+    }
+}

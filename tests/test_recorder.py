@@ -1,0 +1,145 @@
+"""MCAP recording, read back with the independent Python `mcap` reader:
+message counts, monotonic log times, schema names, values that round-trip
+exactly, metadata, and a file that survives a killed recording process."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
+
+import asmc
+
+import mujoco_reference as ref
+
+TOPICS = {
+    "/joint_states": "asmc.JointState",
+    "/wrench": "asmc.Wrench",
+    "/pose": "foxglove.PoseInFrame",
+    "/reference": "foxglove.PoseInFrame",
+    "/asmc/sigma": "asmc.Constraints",
+    "/asmc/phi": "asmc.Constraints",
+    "/asmc/gains": "asmc.Gains",
+    "/asmc/status": "asmc.Status",
+}
+
+
+def run(path, ticks, flush=None):
+    chain = asmc.Chain.from_urdf(str(ref.URDF), "right_arm_base_link", "tool_tip")
+    cfg = asmc.AsmcConfig.sawyer()
+    cfg["approach.enabled"] = False
+    ctl = asmc.Asmc(chain, cfg)
+    q = np.array(cfg["posture.q0"])
+    qd = np.zeros(7)
+    p = chain.kinematics(q).pose_vector
+    rng = np.random.default_rng(3)
+    sent = []
+    with asmc.Recorder(str(path), {"scenario": "test", "seed": "3"}) as rec:
+        if flush:
+            rec.set_flush_interval(flush)
+        rec.log(0.0, "info", "start")
+        for i in range(ticks):
+            w = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-20, -10), 0.01, -0.02, 0.0])
+            qdd, d = ctl.step(q, qd, w, p)
+            cmd = qd + 0.02 * qdd
+            rec.record(0.02 * i, q, qd, qdd, cmd, w, p, d)
+            sent.append((qdd.copy(), w.copy(), d.weights.copy()))
+            qd = cmd
+            q = q + 0.02 * qd
+    return sent
+
+
+def test_a_recorded_run_reads_back_exactly(tmp_path):
+    path = tmp_path / "run.mcap"
+    sent = run(path, 120)
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        schemas = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+        for topic, name in TOPICS.items():
+            assert schemas[topic] == name
+        assert schemas["/log"] == "foxglove.Log"
+        meta = list(reader.iter_metadata())
+        assert meta[0].name == "run" and meta[0].metadata == {"scenario": "test", "seed": "3"}
+        counts = {t: 0 for t in schemas}
+        last = {t: -1 for t in schemas}
+        joint, wrench, gains = [], [], []
+        for schema, channel, message in reader.iter_messages():
+            assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+            counts[channel.topic] += 1
+            assert message.log_time >= last[channel.topic], "log times must not go back"
+            last[channel.topic] = message.log_time
+            data = json.loads(message.data)
+            if channel.topic == "/joint_states":
+                joint.append(data)
+            elif channel.topic == "/wrench":
+                wrench.append(data)
+            elif channel.topic == "/asmc/gains":
+                gains.append(data)
+    assert all(counts[t] == 120 for t in TOPICS), counts
+    assert counts["/log"] == 1
+    for (qdd, w, weights), j, wr, g in zip(sent, joint, wrench, gains, strict=True):
+        assert j["acceleration_command"] == qdd.tolist()  # exact round trip
+        assert [wr[k] for k in ("fx", "fy", "fz", "tx", "ty", "tz")] == w.tolist()
+        assert [g["weights"][k] for k in ("z", "alpha", "beta", "x", "y")] == weights.tolist()
+    assert last["/joint_states"] == round(0.02 * 119 * 1e9)
+
+
+def test_bad_arguments_and_closed_recorders(tmp_path):
+    rec = asmc.Recorder(str(tmp_path / "x.mcap"))
+    with pytest.raises(ValueError, match="level"):
+        rec.log(0.0, "loud", "x")
+    rec.close()
+    rec.close()
+    with pytest.raises(asmc.AsmcError, match="closed"):
+        rec.log(0.0, "info", "x")
+    with pytest.raises(OSError):
+        asmc.Recorder(str(tmp_path / "no" / "such" / "dir.mcap"))
+
+
+WRITER = """
+import sys, numpy as np, asmc
+chain = asmc.Chain.from_urdf(sys.argv[2], "right_arm_base_link", "tool_tip")
+cfg = asmc.AsmcConfig.sawyer(); cfg["approach.enabled"] = False
+ctl = asmc.Asmc(chain, cfg)
+q = np.array(cfg["posture.q0"]); qd = np.zeros(7); p = chain.kinematics(q).pose_vector
+rec = asmc.Recorder(sys.argv[1], {"scenario": "killed"})
+i = 0
+while True:
+    w = np.array([0.0, 0.0, -15.0, 0.0, 0.0, 0.0])
+    qdd, d = ctl.step(q, qd, w, p)
+    rec.record(0.02 * i, q, qd, qdd, qd, w, p, d)
+    i += 1
+    if i == 300:
+        print("ready", flush=True)
+"""
+
+
+def test_a_killed_recording_keeps_all_but_the_last_second(tmp_path):
+    path = tmp_path / "killed.mcap"
+    proc = subprocess.Popen([sys.executable, "-c", WRITER, str(path), str(ref.URDF)], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "ready"  # 6 s of log time written
+        time.sleep(0.2)
+    finally:
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+    times = []
+    with path.open("rb") as f:
+        try:
+            for record in StreamReader(f, skip_magic=False, emit_chunks=False).records:
+                if type(record).__name__ == "Message":
+                    times.append(record.log_time)
+        except Exception:  # the torn tail of the file
+            pass
+    assert times, "nothing readable in the killed file"
+    written = 300 * 0.02  # at least this much log time had been recorded
+    assert max(times) / 1e9 >= written - 1.0 - 0.02, f"only {max(times) / 1e9:.2f} s readable of {written} s"
+    assert times == sorted(times)
