@@ -41,7 +41,7 @@ def run(path, ticks, flush=None):
     p = chain.kinematics(q).pose_vector
     rng = np.random.default_rng(3)
     sent = []
-    with asmc.Recorder(str(path), {"scenario": "test", "seed": "3"}) as rec:
+    with asmc.Recorder(str(path), {"scenario": "test", "seed": "3"}, chain=chain) as rec:
         if flush:
             rec.set_flush_interval(flush)
         rec.log(0.0, "info", "start")
@@ -85,6 +85,7 @@ def test_a_recorded_run_reads_back_exactly(tmp_path):
                 gains.append(data)
     assert all(counts[t] == 120 for t in TOPICS), counts
     assert counts["/log"] == 1
+    assert counts["/tf"] == 120 and schemas["/tf"] == "foxglove.FrameTransforms"
     for (qdd, w, weights), j, wr, g in zip(sent, joint, wrench, gains, strict=True):
         assert j["acceleration_command"] == qdd.tolist()  # exact round trip
         assert [wr[k] for k in ("fx", "fy", "fz", "tx", "ty", "tz")] == w.tolist()
@@ -143,3 +144,35 @@ def test_a_killed_recording_keeps_all_but_the_last_second(tmp_path):
     written = 300 * 0.02  # at least this much log time had been recorded
     assert max(times) / 1e9 >= written - 1.0 - 0.02, f"only {max(times) / 1e9:.2f} s readable of {written} s"
     assert times == sorted(times)
+
+
+def test_transforms_compose_to_the_tool_pose(tmp_path):
+    """The /tf chain base → joints → tool multiplies out to the kinematics'
+    tool pose."""
+    path = tmp_path / "tf.mcap"
+    run(path, 3)
+    chain = asmc.Chain.from_urdf(str(ref.URDF), "right_arm_base_link", "tool_tip")
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        tf = next(json.loads(m.data) for _, c, m in reader.iter_messages(topics=["/tf"]))
+        q = next(np.array(json.loads(m.data)["position"]) for _, c, m in reader.iter_messages(topics=["/joint_states"]))
+    total = np.eye(4)
+    names = [t["child_frame_id"] for t in tf["transforms"]]
+    assert names == [*chain.joint_names, "tool_tip"]
+    assert tf["transforms"][0]["parent_frame_id"] == "right_arm_base_link"
+    for t in tf["transforms"]:
+        x, y, z, w = (t["rotation"][k] for k in "xyzw")
+        rot = np.array(
+            [
+                [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+            ]
+        )
+        m = np.eye(4)
+        m[:3, :3] = rot
+        m[:3, 3] = [t["translation"][k] for k in "xyz"]
+        total = total @ m
+    k = chain.kinematics(q)
+    np.testing.assert_allclose(total[:3, 3], k.position, atol=1e-12)
+    np.testing.assert_allclose(total[:3, :3], k.rotation, atol=1e-12)

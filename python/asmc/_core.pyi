@@ -161,7 +161,7 @@ class Admittance:
 
 @final
 class Recorder:
-    def __new__(cls, path: str, metadata: dict[str, str] | None = None) -> Recorder: ...
+    def __new__(cls, path: str, metadata: dict[str, str] | None = None, chain: Chain | None = None) -> Recorder: ...
     def record(
         self,
         time: float,

@@ -19,6 +19,7 @@
 //! | `/asmc/gains` | `asmc.Gains` (JSON) | `weights` W̄ and `effective` W̄u⁺ per row, `band_per_stiffness` |
 //! | `/asmc/status` | `asmc.Status` (JSON) | `phase`, `active` rows, `rank_level1`, residual norms per level |
 //! | `/log` | `foxglove.Log` | events and faults |
+//! | `/tf` | `foxglove.FrameTransforms` | with [`Recorder::record_transforms`]: base → each joint's frame (named after the joint) → … → tool frame |
 //!
 //! Run metadata (scenario, config, versions, seed) go into an MCAP metadata
 //! record named `run`.
@@ -28,9 +29,10 @@ use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::Path;
 
+use asmc_core::Chain;
 use asmc_core::asmc::{Diagnostics, Phase};
 use asmc_core::kinematics::rotation_from_rpy;
-use nalgebra::{Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
+use nalgebra::{IsometryMatrix3, Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
 use serde_json::{Value, json};
 
 pub use mcap::McapError;
@@ -82,6 +84,7 @@ struct Channels {
     gains: u16,
     status: u16,
     log: u16,
+    tf: u16,
 }
 
 /// Writes a run to an MCAP file.
@@ -132,6 +135,21 @@ fn pose_schema() -> Vec<u8> {
             json!({"type": "object", "properties": {"position": xyz, "orientation": quat}}),
         ),
     ])
+}
+
+fn transforms_schema() -> Vec<u8> {
+    let xyz =
+        json!({"type": "object", "properties": {"x": number(), "y": number(), "z": number()}});
+    let quat = json!({"type": "object", "properties": {"x": number(), "y": number(), "z": number(), "w": number()}});
+    let time = json!({"type": "object", "properties": {"sec": {"type": "integer"}, "nsec": {"type": "integer"}}});
+    let transform = json!({"type": "object", "properties": {
+        "timestamp": time,
+        "parent_frame_id": {"type": "string"},
+        "child_frame_id": {"type": "string"},
+        "translation": xyz,
+        "rotation": quat,
+    }});
+    json_schema(&[("transforms", json!({"type": "array", "items": transform}))])
 }
 
 fn log_schema() -> Vec<u8> {
@@ -241,6 +259,12 @@ impl<W: Write + Seek> Recorder<W> {
             gains: channel(&mut writer, "/asmc/gains", "asmc.Gains", gains)?,
             status: channel(&mut writer, "/asmc/status", "asmc.Status", status)?,
             log: channel(&mut writer, "/log", "foxglove.Log", log_schema())?,
+            tf: channel(
+                &mut writer,
+                "/tf",
+                "foxglove.FrameTransforms",
+                transforms_schema(),
+            )?,
         };
         writer.write_metadata(&mcap::records::Metadata {
             name: "run".into(),
@@ -357,6 +381,42 @@ impl<W: Write + Seek> Recorder<W> {
                 "residual_norms": [d.residual_level1.norm(), d.residual_level2.norm(), d.residual_level3.norm()],
             }),
         )?;
+        self.maybe_flush(t)
+    }
+
+    /// `/tf`: the frames of `chain` at `q` — base link → the child frame of
+    /// each moving joint (frame id: the joint's name) → the tip link.
+    pub fn record_transforms<const N: usize>(
+        &mut self,
+        time: f64,
+        chain: &Chain<N>,
+        q: &SVector<f64, N>,
+    ) -> Result<()> {
+        let t = nanos(time);
+        let transform = |parent: &str, child: &str, iso: &IsometryMatrix3<f64>| {
+            let r = UnitQuaternion::from_rotation_matrix(&iso.rotation);
+            let p = iso.translation.vector;
+            json!({
+                "timestamp": stamp(t),
+                "parent_frame_id": parent,
+                "child_frame_id": child,
+                "translation": {"x": p.x, "y": p.y, "z": p.z},
+                "rotation": {"x": r.i, "y": r.j, "z": r.k, "w": r.w},
+            })
+        };
+        let mut list = Vec::with_capacity(N + 1);
+        let mut parent = chain.base_link().as_str();
+        for (joint, &qi) in chain.joints().iter().zip(q.iter()) {
+            list.push(transform(parent, joint.name.as_str(), &joint.transform(qi)));
+            parent = joint.name.as_str();
+        }
+        list.push(transform(
+            parent,
+            chain.tip_link().as_str(),
+            chain.tip_offset(),
+        ));
+        let tf = self.channels.tf;
+        self.write(tf, t, &json!({ "transforms": list }))?;
         self.maybe_flush(t)
     }
 

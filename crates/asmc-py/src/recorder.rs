@@ -9,7 +9,7 @@ use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::arrays::vector;
-use crate::{AsmcError, Diagnostics, N};
+use crate::{AsmcError, Chain, Diagnostics, N};
 
 fn io(e: asmc_mcap::McapError) -> PyErr {
     PyOSError::new_err(e.to_string())
@@ -21,6 +21,7 @@ fn io(e: asmc_mcap::McapError) -> PyErr {
 #[pyclass(module = "asmc._core")]
 pub struct Recorder {
     inner: Option<CoreRecorder<BufWriter<File>>>,
+    chain: Option<asmc_core::Chain<N>>,
 }
 
 impl Recorder {
@@ -34,12 +35,19 @@ impl Recorder {
 #[pymethods]
 impl Recorder {
     /// A new file at `path`; `metadata` (str → str) goes into the `run`
-    /// metadata record.
+    /// metadata record; with a `chain`, every tick also records `/tf`.
     #[new]
-    #[pyo3(signature = (path, metadata = None))]
-    fn new(path: &str, metadata: Option<BTreeMap<String, String>>) -> PyResult<Self> {
+    #[pyo3(signature = (path, metadata = None, chain = None))]
+    fn new(
+        path: &str,
+        metadata: Option<BTreeMap<String, String>>,
+        chain: Option<&Chain>,
+    ) -> PyResult<Self> {
         let inner = CoreRecorder::create(path, &metadata.unwrap_or_default()).map_err(io)?;
-        Ok(Self { inner: Some(inner) })
+        Ok(Self {
+            inner: Some(inner),
+            chain: chain.map(|c| c.inner.clone()),
+        })
     }
 
     /// Record one tick at `time` (s of robot or simulation time).
@@ -80,7 +88,13 @@ impl Recorder {
             reference: &reference,
             diagnostics: &diagnostics.inner,
         };
-        self.open()?.record(&tick).map_err(io)
+        let chain = self.chain.clone();
+        let rec = self.open()?;
+        rec.record(&tick).map_err(io)?;
+        if let Some(chain) = &chain {
+            rec.record_transforms(time, chain, &q).map_err(io)?;
+        }
+        Ok(())
     }
 
     /// A `/log` message; `level` is "debug", "info", "warning" or "error".
