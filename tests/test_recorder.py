@@ -176,3 +176,25 @@ def test_transforms_compose_to_the_tool_pose(tmp_path):
     k = chain.kinematics(q)
     np.testing.assert_allclose(total[:3, 3], k.position, atol=1e-12)
     np.testing.assert_allclose(total[:3, :3], k.rotation, atol=1e-12)
+
+
+def test_scene_and_raw_sensor_topics(tmp_path):
+    path = tmp_path / "scene.mcap"
+    with asmc.Recorder(str(path)) as rec:
+        plate = ("plate", np.array([0.45, 0.16, -0.03]), np.eye(3), np.array([0.4, 0.4, 0.003]), (0.8, 0.8, 0.8, 1.0))
+        rec.scene(0.0, [plate])
+        for i in range(10):
+            rec.raw_wrench(0.002 * i, np.array([0.0, 0.0, -15.0 - i, 0.0, 0.0, 0.0]))
+        with pytest.raises(ValueError, match="size"):
+            rec.scene(0.1, [("bad", np.zeros(3), np.eye(3), np.zeros(2), (1.0, 1.0, 1.0, 1.0))])
+    with path.open("rb") as f:
+        reader = make_reader(f)
+        msgs = [(s.name, c.topic, json.loads(m.data)) for s, c, m in reader.iter_messages()]
+    scene = [m for n, t, m in msgs if t == "/scene"]
+    assert len(scene) == 1 and [n for n, t, _ in msgs if t == "/scene"] == ["foxglove.SceneUpdate"]
+    cube = scene[0]["entities"][0]["cubes"][0]
+    assert scene[0]["entities"][0]["id"] == "plate"
+    assert cube["size"] == {"x": 0.4, "y": 0.4, "z": 0.003}
+    assert cube["pose"]["orientation"]["w"] == 1.0
+    raw = [m["fz"] for n, t, m in msgs if t == "/ft_sensor/raw"]
+    assert raw == [-15.0 - i for i in range(10)]

@@ -20,6 +20,8 @@
 //! | `/asmc/status` | `asmc.Status` (JSON) | `phase`, `active` rows, `rank_level1`, residual norms per level |
 //! | `/log` | `foxglove.Log` | events and faults |
 //! | `/tf` | `foxglove.FrameTransforms` | with [`Recorder::record_transforms`]: base → each joint's frame (named after the joint) → … → tool frame |
+//! | `/scene` | `foxglove.SceneUpdate` | with [`Recorder::record_scene`]: boxes (plate, obstacles) in the base frame |
+//! | `/ft_sensor/raw` | `asmc.Wrench` | with [`Recorder::record_raw_wrench`]: the raw sensor, e.g. every physics step |
 //!
 //! Run metadata (scenario, config, versions, seed) go into an MCAP metadata
 //! record named `run`.
@@ -85,6 +87,23 @@ struct Channels {
     status: u16,
     log: u16,
     tf: u16,
+    scene: u16,
+    raw_wrench: u16,
+}
+
+/// A box for `/scene`: the plate, an obstacle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneBox {
+    /// Entity id (stable over the run: `"plate"`, `"obstacle_1"`).
+    pub id: String,
+    /// Centre, m, base frame.
+    pub position: Vector3<f64>,
+    /// Orientation, base frame.
+    pub rotation: Rotation3<f64>,
+    /// Full edge lengths, m.
+    pub size: Vector3<f64>,
+    /// RGBA, 0..1.
+    pub color: [f64; 4],
 }
 
 /// Writes a run to an MCAP file.
@@ -150,6 +169,16 @@ fn transforms_schema() -> Vec<u8> {
         "rotation": quat,
     }});
     json_schema(&[("transforms", json!({"type": "array", "items": transform}))])
+}
+
+fn scene_schema() -> Vec<u8> {
+    json_schema(&[
+        ("deletions", json!({"type": "array"})),
+        (
+            "entities",
+            json!({"type": "array", "items": {"type": "object"}}),
+        ),
+    ])
 }
 
 fn log_schema() -> Vec<u8> {
@@ -264,6 +293,18 @@ impl<W: Write + Seek> Recorder<W> {
                 "/tf",
                 "foxglove.FrameTransforms",
                 transforms_schema(),
+            )?,
+            scene: channel(
+                &mut writer,
+                "/scene",
+                "foxglove.SceneUpdate",
+                scene_schema(),
+            )?,
+            raw_wrench: channel(
+                &mut writer,
+                "/ft_sensor/raw",
+                "asmc.Wrench",
+                json_schema(&wrench_props),
             )?,
         };
         writer.write_metadata(&mcap::records::Metadata {
@@ -417,6 +458,49 @@ impl<W: Write + Seek> Recorder<W> {
         ));
         let tf = self.channels.tf;
         self.write(tf, t, &json!({ "transforms": list }))?;
+        self.maybe_flush(t)
+    }
+
+    /// `/scene`: the boxes of the scene (plate, obstacles) at `time`.
+    pub fn record_scene(&mut self, time: f64, boxes: &[SceneBox]) -> Result<()> {
+        let t = nanos(time);
+        let entities: Vec<Value> = boxes
+            .iter()
+            .map(|b| {
+                let q = UnitQuaternion::from_rotation_matrix(&b.rotation);
+                json!({
+                    "timestamp": stamp(t),
+                    "frame_id": self.frame,
+                    "id": b.id,
+                    "lifetime": {"sec": 0, "nsec": 0},
+                    "frame_locked": false,
+                    "metadata": [],
+                    "cubes": [{
+                        "pose": {
+                            "position": {"x": b.position.x, "y": b.position.y, "z": b.position.z},
+                            "orientation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w},
+                        },
+                        "size": {"x": b.size.x, "y": b.size.y, "z": b.size.z},
+                        "color": {"r": b.color[0], "g": b.color[1], "b": b.color[2], "a": b.color[3]},
+                    }],
+                })
+            })
+            .collect();
+        let scene = self.channels.scene;
+        self.write(scene, t, &json!({"deletions": [], "entities": entities}))?;
+        self.maybe_flush(t)
+    }
+
+    /// `/ft_sensor/raw`: a raw sensor reading (N, N·m), e.g. every physics
+    /// step.
+    pub fn record_raw_wrench(&mut self, time: f64, w: &Vector6<f64>) -> Result<()> {
+        let t = nanos(time);
+        let raw = self.channels.raw_wrench;
+        self.write(
+            raw,
+            t,
+            &json!({"fx": w[0], "fy": w[1], "fz": w[2], "tx": w[3], "ty": w[4], "tz": w[5]}),
+        )?;
         self.maybe_flush(t)
     }
 

@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufWriter;
 
-use asmc_mcap::{Level, Recorder as CoreRecorder, Tick};
+use asmc_mcap::{Level, Recorder as CoreRecorder, SceneBox, Tick};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
@@ -14,6 +14,15 @@ use crate::{AsmcError, Chain, Diagnostics, N};
 fn io(e: asmc_mcap::McapError) -> PyErr {
     PyOSError::new_err(e.to_string())
 }
+
+/// A scene box from Python: `(id, position, rotation, size, rgba)`.
+type PyBox<'py> = (
+    String,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    Bound<'py, PyAny>,
+    [f64; 4],
+);
 
 /// Records a run to an MCAP file that Foxglove opens (topics in the Rust
 /// docs of `asmc-mcap`); chunks are closed every second of log time, so a
@@ -95,6 +104,29 @@ impl Recorder {
             rec.record_transforms(time, chain, &q).map_err(io)?;
         }
         Ok(())
+    }
+
+    /// `/scene`: boxes as `(id, position (3,), rotation (3, 3), size (3,),
+    /// rgba (4 floats))` in the base frame.
+    fn scene(&mut self, time: f64, boxes: Vec<PyBox<'_>>) -> PyResult<()> {
+        let mut list = Vec::with_capacity(boxes.len());
+        for (id, position, rotation, size, color) in &boxes {
+            let rotation = crate::arrays::matrix::<3, 3>(rotation, "rotation")?;
+            list.push(SceneBox {
+                id: id.clone(),
+                position: vector::<3>(position, "position")?,
+                rotation: nalgebra::Rotation3::from_matrix(&rotation),
+                size: vector::<3>(size, "size")?,
+                color: *color,
+            });
+        }
+        self.open()?.record_scene(time, &list).map_err(io)
+    }
+
+    /// `/ft_sensor/raw`: a raw wrench reading (6,).
+    fn raw_wrench(&mut self, time: f64, wrench: &Bound<'_, PyAny>) -> PyResult<()> {
+        let w = vector::<6>(wrench, "wrench")?;
+        self.open()?.record_raw_wrench(time, &w).map_err(io)
     }
 
     /// A `/log` message; `level` is "debug", "info", "warning" or "error".
