@@ -1,0 +1,1 @@
+../../../urdf/sawyer.urdf
