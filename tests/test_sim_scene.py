@@ -39,3 +39,37 @@ def test_noise_is_seeded():
     a = ForceTorqueSensor(Scene.build(), noise=0.5, seed=4)
     b = ForceTorqueSensor(Scene.build(), noise=0.5, seed=4)
     assert np.array_equal(a.update(), b.update())
+
+
+def run_in_contact(controller: str, seconds: float = 5.0) -> np.ndarray:
+    """The controller at 50 Hz on the scene (10 physics steps per tick,
+    commanded velocities q̇ + q̈c Ts), pressing on the plate from rest."""
+    import asmc
+
+    scene = Scene.build(SceneConfig(preload=0.0017))
+    sensor = ForceTorqueSensor(scene)
+    chain = asmc.Chain.from_urdf(scene.config.urdf, "right_arm_base_link", "tool_tip")
+    if controller == "asmc":
+        cfg = asmc.AsmcConfig.sawyer()
+        cfg["approach.enabled"] = False
+        ctl = asmc.Asmc(chain, cfg)
+    else:
+        ctl = asmc.Admittance(chain, asmc.AdmittanceConfig.paper())
+    w = settle(scene, sensor, 0.1)
+    p_ref = chain.kinematics(scene.q).pose_vector
+    fz = []
+    for _ in range(int(seconds / 0.02)):
+        qdd, _ = ctl.step(scene.q, scene.qd, w, p_ref)
+        command = scene.qd + 0.02 * qdd
+        for _ in range(10):
+            scene.step(command)
+            w = sensor.update()
+        fz.append(w[2])
+    return np.array(fz)
+
+
+def test_short_asmc_and_cac_runs_hold_the_reference_force():
+    for controller, band in (("asmc", 0.5), ("cac", 1.0)):
+        fz = run_in_contact(controller)[-100:]  # the last 2 s
+        assert abs(fz.mean() + 15.0) < band, f"{controller}: mean Fz {fz.mean():.3f} N"
+        assert np.abs(fz + 15.0).max() < 3 * band, f"{controller}: Fz strays to {fz.min():.2f}..{fz.max():.2f} N"

@@ -27,6 +27,7 @@
 //! record named `run`.
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::fs::File;
 use std::io::{BufWriter, Seek, Write};
 use std::path::Path;
@@ -117,6 +118,7 @@ pub struct Recorder<W: Write + Seek> {
 }
 
 const ROWS: [&str; 5] = ["z", "alpha", "beta", "x", "y"];
+const WRENCH: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
 
 fn json_schema(props: &[(&str, Value)]) -> Vec<u8> {
     let properties: serde_json::Map<String, Value> = props
@@ -205,17 +207,55 @@ fn stamp(t: u64) -> Value {
     json!({"sec": t / 1_000_000_000, "nsec": t % 1_000_000_000})
 }
 
-fn list<const L: usize>(v: &SVector<f64, L>) -> Value {
-    Value::from(v.as_slice().to_vec())
+// Per-tick messages are written straight into strings (no JSON tree):
+// `{}` of an f64 is the shortest text that reads back to the same double.
+
+fn num(out: &mut String, x: f64) {
+    if x.is_finite() {
+        let _ = write!(out, "{x}");
+    } else {
+        out.push_str("null");
+    }
 }
 
-fn rows(v: &SVector<f64, 5>) -> Value {
-    let m: serde_json::Map<String, Value> = ROWS
-        .iter()
-        .zip(v.iter())
-        .map(|(k, x)| ((*k).to_owned(), json!(x)))
-        .collect();
-    Value::Object(m)
+fn array(out: &mut String, xs: &[f64]) {
+    out.push('[');
+    for (i, &x) in xs.iter().enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        num(out, x);
+    }
+    out.push(']');
+}
+
+/// `{"k0":x0,"k1":x1,…}`.
+fn named(out: &mut String, keys: &[&str], xs: &[f64]) {
+    out.push('{');
+    for (i, (k, &x)) in keys.iter().zip(xs).enumerate() {
+        if i > 0 {
+            out.push(',');
+        }
+        let _ = write!(out, "\"{k}\":");
+        num(out, x);
+    }
+    out.push('}');
+}
+
+fn timestamp(out: &mut String, t: u64) {
+    let _ = write!(
+        out,
+        "{{\"sec\":{},\"nsec\":{}}}",
+        t / 1_000_000_000,
+        t % 1_000_000_000
+    );
+}
+
+fn position_orientation(out: &mut String, p: &Vector3<f64>, q: &UnitQuaternion<f64>) {
+    out.push_str("\"position\":");
+    named(out, &["x", "y", "z"], p.as_slice());
+    out.push_str(",\"orientation\":");
+    named(out, &["x", "y", "z", "w"], &[q.i, q.j, q.k, q.w]);
 }
 
 impl Recorder<BufWriter<File>> {
@@ -332,6 +372,10 @@ impl<W: Write + Seek> Recorder<W> {
     }
 
     fn write(&mut self, channel: u16, t: u64, message: &Value) -> Result<()> {
+        self.write_str(channel, t, &message.to_string())
+    }
+
+    fn write_str(&mut self, channel: u16, t: u64, message: &str) -> Result<()> {
         self.sequence = self.sequence.wrapping_add(1);
         let header = mcap::records::MessageHeader {
             channel_id: channel,
@@ -340,19 +384,22 @@ impl<W: Write + Seek> Recorder<W> {
             publish_time: t,
         };
         self.writer
-            .write_to_known_channel(&header, message.to_string().as_bytes())
+            .write_to_known_channel(&header, message.as_bytes())
     }
 
-    fn pose_message(&self, t: u64, position: &Vector3<f64>, rotation: &Rotation3<f64>) -> Value {
+    fn pose_message(&self, t: u64, position: &Vector3<f64>, rotation: &Rotation3<f64>) -> String {
         let q = UnitQuaternion::from_rotation_matrix(rotation);
-        json!({
-            "timestamp": stamp(t),
-            "frame_id": self.frame,
-            "pose": {
-                "position": {"x": position.x, "y": position.y, "z": position.z},
-                "orientation": {"x": q.i, "y": q.j, "z": q.k, "w": q.w},
-            },
-        })
+        let mut out = String::with_capacity(200);
+        out.push_str("{\"timestamp\":");
+        timestamp(&mut out, t);
+        let _ = write!(
+            out,
+            ",\"frame_id\":{},\"pose\":{{",
+            Value::from(self.frame.as_str())
+        );
+        position_orientation(&mut out, position, &q);
+        out.push_str("}}");
+        out
     }
 
     /// Record one control tick on every topic.
@@ -370,58 +417,83 @@ impl<W: Write + Seek> Recorder<W> {
             c.gains,
             c.status,
         );
-        self.write(
-            joint,
-            t,
-            &json!({
-                "position": list(tick.q),
-                "velocity": list(tick.qd),
-                "acceleration_command": list(tick.qdd),
-                "velocity_command": list(tick.qd_command),
-            }),
-        )?;
-        let w = tick.wrench;
-        self.write(
-            wrench,
-            t,
-            &json!({"fx": w[0], "fy": w[1], "fz": w[2], "tx": w[3], "ty": w[4], "tz": w[5]}),
-        )?;
+        let mut m = String::with_capacity(640);
+        for (i, (key, v)) in [
+            ("position", tick.q),
+            ("velocity", tick.qd),
+            ("acceleration_command", tick.qdd),
+            ("velocity_command", tick.qd_command),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            m.push_str(if i == 0 { "{" } else { "," });
+            let _ = write!(m, "\"{key}\":");
+            array(&mut m, v.as_slice());
+        }
+        m.push('}');
+        self.write_str(joint, t, &m)?;
+        m.clear();
+        named(&mut m, &WRENCH, tick.wrench.as_slice());
+        self.write_str(wrench, t, &m)?;
         let p = &d.pose;
-        let m = self.pose_message(
+        let msg = self.pose_message(
             t,
             &Vector3::new(p[0], p[1], p[2]),
             &rotation_from_rpy(&Vector3::new(p[3], p[4], p[5])),
         );
-        self.write(pose, t, &m)?;
+        self.write_str(pose, t, &msg)?;
         let r = tick.reference;
-        let m = self.pose_message(
+        let msg = self.pose_message(
             t,
             &Vector3::new(r[0], r[1], r[2]),
             &rotation_from_rpy(&Vector3::new(r[3], r[4], r[5])),
         );
-        self.write(reference, t, &m)?;
-        self.write(sigma, t, &rows(&d.sigma))?;
-        self.write(phi, t, &rows(&d.phi))?;
-        self.write(
-            gains,
-            t,
-            &json!({"weights": rows(&d.weights), "effective": rows(&d.gains), "band_per_stiffness": rows(&d.band_per_stiffness)}),
-        )?;
-        let active: serde_json::Map<String, Value> = ROWS
-            .iter()
-            .enumerate()
-            .map(|(i, k)| ((*k).to_owned(), json!(d.active.contains(i))))
-            .collect();
-        self.write(
-            status,
-            t,
-            &json!({
-                "phase": match d.phase { Phase::Approach => "approach", Phase::Contact => "contact" },
-                "active": active,
-                "rank_level1": d.rank_level1,
-                "residual_norms": [d.residual_level1.norm(), d.residual_level2.norm(), d.residual_level3.norm()],
-            }),
-        )?;
+        self.write_str(reference, t, &msg)?;
+        m.clear();
+        named(&mut m, &ROWS, d.sigma.as_slice());
+        self.write_str(sigma, t, &m)?;
+        m.clear();
+        named(&mut m, &ROWS, d.phi.as_slice());
+        self.write_str(phi, t, &m)?;
+        m.clear();
+        m.push_str("{\"weights\":");
+        named(&mut m, &ROWS, d.weights.as_slice());
+        m.push_str(",\"effective\":");
+        named(&mut m, &ROWS, d.gains.as_slice());
+        m.push_str(",\"band_per_stiffness\":");
+        named(&mut m, &ROWS, d.band_per_stiffness.as_slice());
+        m.push('}');
+        self.write_str(gains, t, &m)?;
+        m.clear();
+        let phase = match d.phase {
+            Phase::Approach => "approach",
+            Phase::Contact => "contact",
+        };
+        let _ = write!(m, "{{\"phase\":\"{phase}\",\"active\":{{");
+        for (i, k) in ROWS.iter().enumerate() {
+            let _ = write!(
+                m,
+                "{}\"{k}\":{}",
+                if i > 0 { "," } else { "" },
+                d.active.contains(i)
+            );
+        }
+        let _ = write!(
+            m,
+            "}},\"rank_level1\":{},\"residual_norms\":",
+            d.rank_level1
+        );
+        array(
+            &mut m,
+            &[
+                d.residual_level1.norm(),
+                d.residual_level2.norm(),
+                d.residual_level3.norm(),
+            ],
+        );
+        m.push('}');
+        self.write_str(status, t, &m)?;
         self.maybe_flush(t)
     }
 
@@ -434,30 +506,48 @@ impl<W: Write + Seek> Recorder<W> {
         q: &SVector<f64, N>,
     ) -> Result<()> {
         let t = nanos(time);
-        let transform = |parent: &str, child: &str, iso: &IsometryMatrix3<f64>| {
-            let r = UnitQuaternion::from_rotation_matrix(&iso.rotation);
-            let p = iso.translation.vector;
-            json!({
-                "timestamp": stamp(t),
-                "parent_frame_id": parent,
-                "child_frame_id": child,
-                "translation": {"x": p.x, "y": p.y, "z": p.z},
-                "rotation": {"x": r.i, "y": r.j, "z": r.k, "w": r.w},
-            })
-        };
-        let mut list = Vec::with_capacity(N + 1);
+        let mut m = String::with_capacity(256 * (N + 1));
+        let add =
+            |m: &mut String, first: bool, parent: &str, child: &str, iso: &IsometryMatrix3<f64>| {
+                let r = UnitQuaternion::from_rotation_matrix(&iso.rotation);
+                m.push_str(if first {
+                    "{\"transforms\":[{\"timestamp\":"
+                } else {
+                    ",{\"timestamp\":"
+                });
+                timestamp(m, t);
+                let _ = write!(
+                    m,
+                    ",\"parent_frame_id\":{},\"child_frame_id\":{},\"translation\":",
+                    Value::from(parent),
+                    Value::from(child)
+                );
+                named(m, &["x", "y", "z"], iso.translation.vector.as_slice());
+                m.push_str(",\"rotation\":");
+                named(m, &["x", "y", "z", "w"], &[r.i, r.j, r.k, r.w]);
+                m.push('}');
+            };
         let mut parent = chain.base_link().as_str();
-        for (joint, &qi) in chain.joints().iter().zip(q.iter()) {
-            list.push(transform(parent, joint.name.as_str(), &joint.transform(qi)));
+        for (k, (joint, &qi)) in chain.joints().iter().zip(q.iter()).enumerate() {
+            add(
+                &mut m,
+                k == 0,
+                parent,
+                joint.name.as_str(),
+                &joint.transform(qi),
+            );
             parent = joint.name.as_str();
         }
-        list.push(transform(
+        add(
+            &mut m,
+            N == 0,
             parent,
             chain.tip_link().as_str(),
             chain.tip_offset(),
-        ));
+        );
+        m.push_str("]}");
         let tf = self.channels.tf;
-        self.write(tf, t, &json!({ "transforms": list }))?;
+        self.write_str(tf, t, &m)?;
         self.maybe_flush(t)
     }
 
