@@ -83,6 +83,9 @@ def test_a_recorded_run_reads_back_exactly(tmp_path):
                 wrench.append(data)
             elif channel.topic == "/asmc/gains":
                 gains.append(data)
+            elif channel.topic == "/asmc/status":
+                assert data["phase"] == "contact" and len(data["residuals"]["level3"]) == 7
+                assert data["residual_norms"][0] == pytest.approx(np.linalg.norm(data["residuals"]["level1"]))
     assert all(counts[t] == 120 for t in TOPICS), counts
     assert counts["/log"] == 1
     assert counts["/tf"] == 120 and schemas["/tf"] == "foxglove.FrameTransforms"

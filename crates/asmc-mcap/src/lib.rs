@@ -17,7 +17,7 @@
 //! | `/asmc/sigma` | `asmc.Constraints` (JSON) | σ of the rows z, alpha, beta, x, y |
 //! | `/asmc/phi` | `asmc.Constraints` (JSON) | φ of the same rows |
 //! | `/asmc/gains` | `asmc.Gains` (JSON) | `weights` W̄ and `effective` W̄u⁺ per row, `band_per_stiffness` |
-//! | `/asmc/status` | `asmc.Status` (JSON) | `phase`, `active` rows, `rank_level1`, residual norms per level |
+//! | `/asmc/status` | `asmc.Status` (JSON) | `phase`, `active` rows, `rank_level1`, `residuals` of each level and their norms |
 //! | `/log` | `foxglove.Log` | events and faults |
 //! | `/tf` | `foxglove.FrameTransforms` | with [`Recorder::record_transforms`]: base → each joint's frame (named after the joint) → … → tool frame |
 //! | `/scene` | `foxglove.SceneUpdate` | with [`Recorder::record_scene`]: boxes (plate, obstacles) in the base frame |
@@ -302,6 +302,10 @@ impl<W: Write + Seek> Recorder<W> {
             ("active", json!({"type": "object"})),
             ("rank_level1", json!({"type": "integer"})),
             ("residual_norms", numbers()),
+            (
+                "residuals",
+                json!({"type": "object", "properties": {"level1": numbers(), "level2": numbers(), "level3": numbers()}}),
+            ),
         ]);
         let channels = Channels {
             joint_states: channel(&mut writer, "/joint_states", "asmc.JointState", joint)?,
@@ -492,7 +496,13 @@ impl<W: Write + Seek> Recorder<W> {
                 d.residual_level3.norm(),
             ],
         );
-        m.push('}');
+        m.push_str(",\"residuals\":{\"level1\":");
+        array(&mut m, d.residual_level1.as_slice());
+        m.push_str(",\"level2\":");
+        array(&mut m, d.residual_level2.as_slice());
+        m.push_str(",\"level3\":");
+        array(&mut m, d.residual_level3.as_slice());
+        m.push_str("}}");
         self.write_str(status, t, &m)?;
         self.maybe_flush(t)
     }
