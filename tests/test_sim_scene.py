@@ -69,7 +69,27 @@ def run_in_contact(controller: str, seconds: float = 5.0) -> np.ndarray:
 
 
 def test_short_asmc_and_cac_runs_hold_the_reference_force():
-    for controller, band in (("asmc", 0.5), ("cac", 1.0)):
-        fz = run_in_contact(controller)[-100:]  # the last 2 s
-        assert abs(fz.mean() + 15.0) < band, f"{controller}: mean Fz {fz.mean():.3f} N"
-        assert np.abs(fz + 15.0).max() < 3 * band, f"{controller}: Fz strays to {fz.min():.2f}..{fz.max():.2f} N"
+    # The ASMC chatters within its band (20): Ts u⁺ W̄z Ks ≈ 0.02·0.06·0.33·8600 ≈ 3.4 N.
+    band = 0.02 * 0.06 * 0.33 * 8600.0
+    for controller, mean_tol, rms_tol, peak_tol in (("asmc", 1.0, 1.5, 2 * band), ("cac", 0.5, 0.5, 1.5)):
+        err = run_in_contact(controller)[-100:] + 15.0  # the last 2 s
+        assert abs(err.mean()) < mean_tol, f"{controller}: mean Fz error {err.mean():.3f} N"
+        assert np.sqrt((err**2).mean()) < rms_tol, f"{controller}: RMS Fz error {np.sqrt((err**2).mean()):.3f} N"
+        assert np.abs(err).max() < peak_tol, f"{controller}: Fz error up to {np.abs(err).max():.2f} N"
+
+
+def test_servos_follow_a_velocity_step_within_30_ms_and_track_it():
+    scene = Scene.build(SceneConfig(preload=-0.05))
+    for joint in range(7):
+        scene.reset()
+        command = np.zeros(7)
+        command[joint] = 0.2
+        t90 = None
+        for i in range(100):
+            scene.step(command)
+            if t90 is None and scene.qd[joint] >= 0.9 * 0.2:
+                t90 = (i + 1) * scene.config.timestep
+        assert t90 is not None and t90 <= 0.030, f"joint {joint}: 90 % after {t90} s"
+        assert abs(scene.qd[joint] - 0.2) < 0.002, f"joint {joint} tracks {scene.qd[joint]} rad/s"
+        others = np.delete(scene.qd, joint)
+        assert np.abs(others).max() < 0.01, f"joint {joint} step moved others: {others}"

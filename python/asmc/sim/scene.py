@@ -34,10 +34,14 @@ class SceneConfig:
     timestep: float = 0.002
     #: Joint armature, kg·m² (the MuJoCo Menagerie's value).
     armature: float = 1.0
-    #: Position gains of the integrated-velocity servos, N·m/rad.
-    servo_kp: tuple[float, ...] = (800.0, 800.0, 800.0, 800.0, 500.0, 500.0, 500.0)
-    #: Servo damping as a fraction of kp, s.
-    servo_kv_ratio: float = 0.1
+    #: Position gains of the integrated-velocity servos, N·m/rad. 64 × the
+    #: Menagerie's position gains: a joint then follows a velocity step to
+    #: 90 % in 20–24 ms (overshoot ≤ 17 %, at the wrist), as the paper's
+    #: fast joint servos assume; with the Menagerie's gains it took ~200 ms,
+    #: which broke every controller in the prototype.
+    servo_kp: tuple[float, ...] = (51200.0,) * 4 + (32000.0,) * 3
+    #: Servo damping as a fraction of kp, s (sets the velocity time constant).
+    servo_kv_ratio: float = 0.01
     #: Plate edge lengths, m (the paper's 400 × 400 × 3 mm polycarbonate).
     plate_size: tuple[float, float, float] = (0.4, 0.4, 0.003)
     #: Plate mass, kg.
