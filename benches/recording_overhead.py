@@ -16,7 +16,8 @@ import asmc
 from asmc.sim import ForceTorqueSensor, Scene, SceneConfig
 
 
-def run(record: bool, tf: bool, seconds: float = 30.0) -> float:
+def run(record: bool, tf: bool, seconds: float = 30.0) -> tuple[float, float]:
+    """Wall time of the run and the part of it spent in `Recorder.record`."""
     scene = Scene.build(SceneConfig(preload=0.0017))
     sensor = ForceTorqueSensor(scene)
     chain = asmc.Chain.from_urdf(scene.config.urdf, "right_arm_base_link", "tool_tip")
@@ -28,6 +29,7 @@ def run(record: bool, tf: bool, seconds: float = 30.0) -> float:
     with tempfile.TemporaryDirectory() as tmp:
         rec = asmc.Recorder(f"{tmp}/run.mcap", chain=chain if tf else None) if record else None
         start = time.perf_counter()
+        recording = 0.0
         for tick in range(int(seconds / 0.02)):
             q, qd = scene.q, scene.qd
             qdd, diag = ctl.step(q, qd, w, p_ref)
@@ -36,19 +38,29 @@ def run(record: bool, tf: bool, seconds: float = 30.0) -> float:
                 scene.step(command)
                 w = sensor.update()
             if rec:
+                t0 = time.perf_counter()
                 rec.record(0.02 * tick, q, qd, qdd, command, w, p_ref, diag)
+                recording += time.perf_counter() - t0
         if rec:
+            t0 = time.perf_counter()
             rec.close()
-        return time.perf_counter() - start
+            recording += time.perf_counter() - t0
+        return time.perf_counter() - start, recording
 
 
 def main() -> None:
-    base = min(run(False, False) for _ in range(3))
-    ticks = min(run(True, False) for _ in range(3))
-    with_tf = min(run(True, True) for _ in range(3))
-    print(f"30 s simulated: {base:.3f} s wall without recording")
-    print(f"  recording every tick:          {ticks:.3f} s  (+{100 * (ticks / base - 1):.1f} %)")
-    print(f"  recording every tick with /tf: {with_tf:.3f} s  (+{100 * (with_tf / base - 1):.1f} %)")
+    # Wall-time differences between runs are as noisy as the effect on a
+    # shared 2-core machine, so the time spent inside the recorder is also
+    # measured directly, in the same run.
+    base = min(run(False, False)[0] for _ in range(3))
+    print(f"30 s simulated: {base:.3f} s wall without recording (best of 3)")
+    for label, tf in (("recording every tick", False), ("recording every tick with /tf", True)):
+        runs = [run(True, tf) for _ in range(3)]
+        wall = min(r[0] for r in runs)
+        share = min(r[1] / (r[0] - r[1]) for r in runs)
+        print(
+            f"  {label:<30} {wall:.3f} s wall (+{100 * (wall / base - 1):.1f} %), in the recorder +{100 * share:.1f} %"
+        )
 
 
 if __name__ == "__main__":

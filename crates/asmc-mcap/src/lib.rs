@@ -242,6 +242,18 @@ fn named(out: &mut String, keys: &[&str], xs: &[f64]) {
     out.push('}');
 }
 
+/// `s` as a JSON string (names are plain identifiers: written as they are
+/// unless they need escaping).
+fn quoted(out: &mut String, s: &str) {
+    if s.chars().all(|c| c != '"' && c != '\\' && !c.is_control()) {
+        out.push('"');
+        out.push_str(s);
+        out.push('"');
+    } else {
+        out.push_str(&Value::from(s).to_string());
+    }
+}
+
 fn timestamp(out: &mut String, t: u64) {
     let _ = write!(
         out,
@@ -272,6 +284,7 @@ impl<W: Write + Seek> Recorder<W> {
     pub fn new(w: W, metadata: &BTreeMap<String, String>) -> Result<Self> {
         let mut writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
+            .compression_level(1) // fastest: recording must not slow the run
             .profile("")
             .library(concat!("asmc-mcap ", env!("CARGO_PKG_VERSION")))
             .chunk_size(Some(1 << 20))
@@ -396,11 +409,9 @@ impl<W: Write + Seek> Recorder<W> {
         let mut out = String::with_capacity(200);
         out.push_str("{\"timestamp\":");
         timestamp(&mut out, t);
-        let _ = write!(
-            out,
-            ",\"frame_id\":{},\"pose\":{{",
-            Value::from(self.frame.as_str())
-        );
+        out.push_str(",\"frame_id\":");
+        quoted(&mut out, &self.frame);
+        out.push_str(",\"pose\":{");
         position_orientation(&mut out, position, &q);
         out.push_str("}}");
         out
@@ -526,12 +537,11 @@ impl<W: Write + Seek> Recorder<W> {
                     ",{\"timestamp\":"
                 });
                 timestamp(m, t);
-                let _ = write!(
-                    m,
-                    ",\"parent_frame_id\":{},\"child_frame_id\":{},\"translation\":",
-                    Value::from(parent),
-                    Value::from(child)
-                );
+                m.push_str(",\"parent_frame_id\":");
+                quoted(m, parent);
+                m.push_str(",\"child_frame_id\":");
+                quoted(m, child);
+                m.push_str(",\"translation\":");
                 named(m, &["x", "y", "z"], iso.translation.vector.as_slice());
                 m.push_str(",\"rotation\":");
                 named(m, &["x", "y", "z", "w"], &[r.i, r.j, r.k, r.w]);
