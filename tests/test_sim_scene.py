@@ -93,3 +93,40 @@ def test_servos_follow_a_velocity_step_within_30_ms_and_track_it():
         assert abs(scene.qd[joint] - 0.2) < 0.002, f"joint {joint} tracks {scene.qd[joint]} rad/s"
         others = np.delete(scene.qd, joint)
         assert np.abs(others).max() < 0.01, f"joint {joint} step moved others: {others}"
+
+
+def test_on_the_circle_asmc_tracks_and_cac_yields_to_friction():
+    """The paper's §7.2 finding on the scene: the ASMC tracks the 80 mm
+    circle closely, the admittance controller treats friction as a soft
+    obstacle and lags. Both keep pressing; on this scene the ASMC's mean
+    force drops about 2 N while the tool slides (−13.1 N, σ 3.5 N, against
+    −15.0 N for the CAC) — measured, not yet explained."""
+    from asmc.sim import run
+
+    metrics = {}
+    for controller in ("asmc", "cac"):
+        result = run(controller, seconds=10.0)
+        assert result.faults == []
+        keep = result.t >= 1.0
+        tolerance = {"asmc": 2.5, "cac": 1.0}[controller]
+        assert abs(result.wrench[keep, 2].mean() + 15.0) < tolerance, controller
+        metrics[controller] = result.metrics()
+    assert metrics["asmc"]["tracking_rms"] < 0.003, metrics["asmc"]
+    assert metrics["cac"]["tracking_rms"] > 3 * metrics["asmc"]["tracking_rms"], metrics
+    assert metrics["asmc"]["max_abs_fx"] < 20.0 and metrics["asmc"]["max_abs_fy"] < 20.0
+
+
+def test_a_recorded_sim_run_reads_back(tmp_path):
+    import json
+
+    from mcap.reader import make_reader
+
+    from asmc.sim import run
+
+    path = tmp_path / "circle.mcap"
+    result = run("asmc", seconds=1.0, record=str(path))
+    with path.open("rb") as f:
+        topics = [c.topic for _, c, _ in make_reader(f).iter_messages()]
+    assert topics.count("/wrench") == len(result.t) == 50
+    assert topics.count("/tf") == 50
+    json.dumps(result.metrics())  # metrics are plain JSON
