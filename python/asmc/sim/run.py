@@ -67,6 +67,7 @@ def run(
     scene = Scene.build(scene_config or SceneConfig(preload=0.0017))
     sensor = ForceTorqueSensor(scene)
     chain = asmc.Chain.from_urdf(scene.config.urdf, "right_arm_base_link", "tool_tip")
+    ctl: asmc.Asmc | asmc.Admittance
     if controller == "asmc":
         cfg = asmc_config or asmc.AsmcConfig.sawyer()
         ts = cfg["ts"]
