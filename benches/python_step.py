@@ -28,15 +28,18 @@ def median_us(fn, number: int, repeat: int = 7) -> float:
     return float(np.median(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6)
 
 
-def main() -> None:
+def setup():
+    """The Sawyer chain, an in-contact ASMC and one tick's inputs."""
     chain = asmc.Chain.from_urdf(str(ref.URDF), "right_arm_base_link", "tool_tip")
     cfg = asmc.AsmcConfig.sawyer()
     cfg["approach.enabled"] = False
-    ctl = asmc.Asmc(chain, cfg)
     q = np.array(cfg["posture.q0"])
-    qd = np.zeros(7)
     f = np.array([1.0, -2.0, -14.0, 0.02, -0.01, 0.0])
-    p = chain.kinematics(q).pose_vector
+    return chain, cfg, asmc.Asmc(chain, cfg), q, np.zeros(7), f, chain.kinematics(q).pose_vector
+
+
+def main() -> None:
+    chain, cfg, ctl, q, qd, f, p = setup()
     model, site = ref.load_model()
     data = mujoco.MjData(model)
     np_ctl = NumpyAsmc(cfg.to_dict())
@@ -53,14 +56,7 @@ def recorder_cost() -> None:
     """Cost of recording one tick (all topics) beside the step itself."""
     import tempfile
 
-    chain = asmc.Chain.from_urdf(str(ref.URDF), "right_arm_base_link", "tool_tip")
-    cfg = asmc.AsmcConfig.sawyer()
-    cfg["approach.enabled"] = False
-    ctl = asmc.Asmc(chain, cfg)
-    q = np.array(cfg["posture.q0"])
-    qd = np.zeros(7)
-    f = np.array([1.0, -2.0, -14.0, 0.02, -0.01, 0.0])
-    p = chain.kinematics(q).pose_vector
+    _, _, ctl, q, qd, f, p = setup()
     qdd, d = ctl.step(q, qd, f, p)
     with tempfile.TemporaryDirectory() as tmp, asmc.Recorder(f"{tmp}/bench.mcap") as rec:
         clock = iter(range(10**9))
