@@ -1,20 +1,45 @@
-"""The MuJoCo scene: at rest in contact the converted sensor force equals the
-plate spring's force, with the library's sign (environment on tool, z into
-the surface: Fz < 0 when pressing)."""
+"""The MuJoCo scene: sensor conversion and sign, contact stiffnesses, servos
+and their torque limits, the one-call stepping, friction, obstacles; and
+short closed-loop runs of both controllers."""
 
 from __future__ import annotations
 
+import mujoco
 import numpy as np
+import pytest
 
+import asmc
 from asmc.sim import ForceTorqueSensor, Scene, SceneConfig
+from asmc.sim.scene import OBSTACLE_SIZES
+
+EFFORTS = np.array([80.0, 80.0, 40.0, 40.0, 9.0, 9.0, 9.0])  # urdf/sawyer.urdf <limit effort>
 
 
-def settle(scene: Scene, sensor: ForceTorqueSensor, seconds: float) -> np.ndarray:
+def settle(scene: Scene, sensor: ForceTorqueSensor, seconds: float, command=None) -> np.ndarray:
     w = np.zeros(6)
     for _ in range(int(seconds / scene.config.timestep)):
-        scene.step(np.zeros(7))
+        scene.step(np.zeros(7) if command is None else command)
         w = sensor.update()
     return w
+
+
+def world_frame_wrench(scene: Scene) -> np.ndarray:
+    """The environment's wrench on the tool about the tip in tool axes,
+    computed the long way from MuJoCo's world-frame quantities (a check on
+    the sensor's constant linear map)."""
+    m, d = scene.model, scene.data
+    ft, tip = scene.ids["ft"], scene.ids["tool_tip"]
+    rot = d.site_xmat[ft].reshape(3, 3)
+    f_flange = rot @ d.sensordata[0:3]
+    t_flange = rot @ d.sensordata[3:6]
+    tool = scene.ids["tool"]
+    gravity = m.body_subtreemass[tool] * m.opt.gravity
+    com = d.subtree_com[tool]
+    site = d.site_xpos[ft]
+    f_env = -f_flange - gravity
+    t_env_site = -t_flange - np.cross(com - site, gravity)
+    t_env_tip = t_env_site + np.cross(site - d.site_xpos[tip], f_env)
+    return np.concatenate([rot.T @ f_env, rot.T @ t_env_tip])
 
 
 def test_at_rest_in_contact_the_sensor_reads_the_plate_spring():
@@ -35,17 +60,177 @@ def test_out_of_contact_the_compensated_sensor_reads_zero():
     assert np.abs(w).max() < 1e-3, w
 
 
+def test_the_sensor_map_equals_the_world_frame_computation_while_moving():
+    scene = Scene.build(SceneConfig(preload=0.0017))
+    sensor = ForceTorqueSensor(scene)
+    command = np.array([0.05, -0.04, 0.03, 0.05, -0.1, 0.1, 0.2])
+    for _ in range(200):
+        scene.step(command)
+        mujoco.mj_comPos(scene.model, scene.data)  # subtree_com for the long way
+        expect = world_frame_wrench(scene)
+        got = sensor.raw()
+        assert np.allclose(got[:3], expect[:3], atol=1e-9), (got, expect)
+        # The map takes the centre of mass below the sensor at rest; the
+        # 2 g contact pad tilting on its hinges moves it by microns.
+        assert np.allclose(got[3:], expect[3:], atol=1e-6), (got, expect)
+
+
+def test_the_filter_over_a_block_equals_the_filter_step_by_step():
+    scene = Scene.build(SceneConfig(preload=0.0017))
+    rows = []
+    for _ in range(10):
+        scene.step(np.array([0.05, -0.04, 0.03, 0.05, -0.1, 0.1, 0.2]))
+        rows.append(scene.data.sensordata.copy())
+    bias = [0.1, 0.0, 0.2, 0.0, 0.0, 0.01]
+    block, step = ForceTorqueSensor(scene, bias=bias), ForceTorqueSensor(scene, bias=bias)
+    block.update_block(np.array(rows[:1]))
+    step.update_block(np.array(rows[:1]))
+    for r in rows[1:]:
+        expect = step.update_block(r[None])
+    assert np.allclose(block.update_block(np.array(rows[1:])), expect, atol=1e-12)
+
+
+def test_the_filter_is_first_order_at_73_hz():
+    """A unit step in the reading: 1 − exp(−2π·73 Hz·t) at the physics rate."""
+    scene = Scene.build(SceneConfig(preload=0.0017))
+    sensor = ForceTorqueSensor(scene)
+    zero = np.zeros((1, scene.model.nsensordata))
+    zero[0, 6:9] = [0.0, 0.0, 1.0]  # the tool upright: weight along its −z
+    sensor.update_block(zero)
+    start = sensor.filtered.copy()
+    step = zero.copy()
+    step[0, 0] = -1.0  # the flange pulls the tool 1 N along −x: the environment pushes +1 N
+    for k in range(1, 11):
+        y = sensor.update_block(step)
+        expect = 1.0 - np.exp(-2 * np.pi * 73.0 * 0.002 * k)
+        assert y[0] - start[0] == pytest.approx(expect, abs=1e-12), k
+
+
 def test_noise_is_seeded():
     a = ForceTorqueSensor(Scene.build(), noise=0.5, seed=4)
     b = ForceTorqueSensor(Scene.build(), noise=0.5, seed=4)
+    c = ForceTorqueSensor(Scene.build(), noise=0.5, seed=5)
     assert np.array_equal(a.update(), b.update())
+    assert not np.array_equal(a.update(), c.update())
+
+
+def test_advance_is_mj_step_in_one_call():
+    """`Scene.advance` (mujoco.rollout) gives the states and sensor data of
+    a plain `mj_step` loop, mocap poses included."""
+    cfg = SceneConfig(preload=0.0017, obstacles=OBSTACLE_SIZES[:1])
+    a, b = Scene.build(cfg), Scene.build(cfg)
+    command = np.array([0.05, -0.04, 0.03, 0.05, -0.1, 0.1, 0.2])
+    n = 10
+    pos = np.zeros((n, 2, 3))
+    quat = np.tile([1.0, 0.0, 0.0, 0.0], (n, 2, 1))
+    pos[:, 0] = a.plate_origin + np.linspace(0, 0.001, n)[:, None] * [0, 0, 1]
+    pos[:, 1] = [0.5, 0.1, 0.0]
+    sensordata = np.empty((n, a.model.nsensordata))
+    a.advance(command, a.mocap_controls(pos, quat), sensordata)
+    for k in range(n):
+        b.data.mocap_pos[b.mocap_ids] = pos[k]
+        b.data.mocap_quat[b.mocap_ids] = quat[k]
+        b.step(command)
+        assert np.array_equal(sensordata[k], b.data.sensordata), k
+    assert np.array_equal(a.data.qpos, b.data.qpos) and np.array_equal(a.data.qvel, b.data.qvel)
+
+
+def test_torque_grows_with_the_tilt_of_the_tool_against_the_surface():
+    """The contact pad: with the tool held tilted against the plate, Fα and
+    Fβ restore it (sign) and grow with the relative tilt, 27 N·m/rad as on
+    the flexible plate, instead of jumping to ±Fz·w/2 on an edge."""
+    samples = []
+    for rate in (-0.03, -0.015, 0.015, 0.03):
+        scene = Scene.build(SceneConfig(preload=0.0017))
+        sensor = ForceTorqueSensor(scene)
+        settle(scene, sensor, 0.2)
+        command = np.zeros(7)
+        command[5] = rate  # right_j5 tilts the wrist
+        settle(scene, sensor, 0.1, command)  # turn by rate × 0.1 s, then hold
+        w = settle(scene, sensor, 0.5)
+        tilt = scene.data.qpos[scene.model.jnt_qposadr[scene.tilt_joints]]  # pad vs tool, about tool x, y
+        samples.append((tilt, w[3:5]))
+    tilts = np.array([t for t, _ in samples])
+    torques = np.array([w for _, w in samples])
+    axis = int(np.argmax(np.abs(tilts).sum(axis=0)))  # the axis the wrist turned about
+    assert np.abs(tilts[:, axis]).min() > 5e-4, tilts  # the tool really is tilted against the pad
+    # The pad (resting on the plate) turned by +a against the tool pushes the
+    # tool's torque about that axis by +27 a: Fα = k (surface − tool) tilt.
+    slope = np.polyfit(tilts[:, axis], torques[:, axis], 1)[0]
+    assert slope == pytest.approx(27.0, rel=0.05), (slope, tilts, torques)
+    assert np.abs(torques[:, axis]).max() < 0.9 * 14.0 * 0.0215, "on an edge"
+
+
+def test_the_plate_spring_gives_the_normal_stiffness():
+    """dFz/dz at the tool ≈ −8.6 kN/m (series with a much stiffer contact)."""
+    forces = []
+    for preload in (0.0012, 0.0017, 0.0022):
+        scene = Scene.build(SceneConfig(preload=preload))
+        forces.append(settle(scene, ForceTorqueSensor(scene), 1.0)[2])
+    slope = np.polyfit([0.0012, 0.0017, 0.0022], forces, 1)[0]
+    # Pressing 1 mm deeper: 8.6 N more into the surface (Fz more negative).
+    assert -9000 < slope < -7500, slope
+
+
+def test_servos_follow_a_velocity_step_within_30_ms_and_track_it():
+    scene = Scene.build(SceneConfig(preload=-0.05))
+    for joint in range(7):
+        scene.reset()
+        command = np.zeros(7)
+        command[joint] = 0.2
+        t90 = None
+        for i in range(100):
+            scene.step(command)
+            if t90 is None and scene.qd[joint] >= 0.9 * 0.2:
+                t90 = (i + 1) * scene.config.timestep
+        assert t90 is not None and t90 <= 0.030, f"joint {joint}: 90 % after {t90} s"
+        assert abs(scene.qd[joint] - 0.2) < 0.002, f"joint {joint} tracks {scene.qd[joint]} rad/s"
+        others = np.delete(scene.qd, joint)
+        assert np.abs(others).max() < 0.01, f"joint {joint} step moved others: {others}"
+
+
+def test_servo_torques_are_limited_to_the_urdf_efforts():
+    scene = Scene.build(SceneConfig(preload=-0.05))
+    m, d = scene.model, scene.data
+    assert np.array_equal(m.jnt_actfrclimited[:7], [1] * 7)
+    assert np.array_equal(m.jnt_actfrcrange[:7, 1], EFFORTS)
+    peak = np.zeros(7)
+    for _ in range(50):  # a violent velocity step saturates every servo
+        scene.step(np.full(7, 1.5))
+        peak = np.maximum(peak, np.abs(d.qfrc_actuator[:7]))
+    assert np.all(peak <= EFFORTS + 1e-9), peak
+    assert np.all(peak > 0.99 * EFFORTS), f"not saturated: {peak}"
+
+
+def test_friction_is_set_on_every_contact_geom():
+    scene = Scene.build(SceneConfig(friction=0.25, obstacles=OBSTACLE_SIZES))
+    friction = scene.contact_friction()
+    # The pad touches the plate, the tool's box the obstacles; nothing else collides.
+    assert friction == dict.fromkeys(("tool", "pad", "plate", "obstacle0", "obstacle1"), 0.25)
+
+
+def test_an_obstacle_pushes_the_tool_through_its_spring():
+    """A tool pressed against an obstacle's edge: the obstacle's handle
+    spring (2 kN/m) gives way instead of a rigid wall."""
+    scene = Scene.build(SceneConfig(preload=0.0017, obstacles=OBSTACLE_SIZES[:1]))
+    sensor = ForceTorqueSensor(scene)
+    tip = scene.data.site_xpos[scene.ids["tool_tip"]].copy()
+    # The obstacle's near edge 5 mm inside the tool's +x face.
+    centre = tip[0] + 0.0215 - 0.005 + OBSTACLE_SIZES[0][0] / 2
+    scene.data.mocap_pos[scene.mocap_ids[1]] = [centre, tip[1], scene.plate_origin[2] + 0.0015]
+    w = settle(scene, sensor, 1.0)
+    push = (
+        -scene.model.jnt_stiffness[scene.model.joint("obstacle0_x").id]
+        * scene.data.qpos[scene.model.jnt_qposadr[scene.model.joint("obstacle0_x").id]]
+    )
+    assert push < -1.0, push  # the spring holds the obstacle against the tool
+    lateral = np.linalg.norm(w[:2])
+    assert lateral == pytest.approx(abs(push), rel=0.35), (w, push)
 
 
 def run_in_contact(controller: str, seconds: float = 5.0) -> np.ndarray:
     """The controller at 50 Hz on the scene (10 physics steps per tick,
     commanded velocities q̇ + q̈c Ts), pressing on the plate from rest."""
-    import asmc
-
     scene = Scene.build(SceneConfig(preload=0.0017))
     sensor = ForceTorqueSensor(scene)
     chain = asmc.Chain.from_urdf(scene.config.urdf, "right_arm_base_link", "tool_tip")
@@ -76,57 +261,3 @@ def test_short_asmc_and_cac_runs_hold_the_reference_force():
         assert abs(err.mean()) < mean_tol, f"{controller}: mean Fz error {err.mean():.3f} N"
         assert np.sqrt((err**2).mean()) < rms_tol, f"{controller}: RMS Fz error {np.sqrt((err**2).mean()):.3f} N"
         assert np.abs(err).max() < peak_tol, f"{controller}: Fz error up to {np.abs(err).max():.2f} N"
-
-
-def test_servos_follow_a_velocity_step_within_30_ms_and_track_it():
-    scene = Scene.build(SceneConfig(preload=-0.05))
-    for joint in range(7):
-        scene.reset()
-        command = np.zeros(7)
-        command[joint] = 0.2
-        t90 = None
-        for i in range(100):
-            scene.step(command)
-            if t90 is None and scene.qd[joint] >= 0.9 * 0.2:
-                t90 = (i + 1) * scene.config.timestep
-        assert t90 is not None and t90 <= 0.030, f"joint {joint}: 90 % after {t90} s"
-        assert abs(scene.qd[joint] - 0.2) < 0.002, f"joint {joint} tracks {scene.qd[joint]} rad/s"
-        others = np.delete(scene.qd, joint)
-        assert np.abs(others).max() < 0.01, f"joint {joint} step moved others: {others}"
-
-
-def test_on_the_circle_asmc_tracks_and_cac_yields_to_friction():
-    """The paper's §7.2 finding on the scene: the ASMC tracks the 80 mm
-    circle closely, the admittance controller treats friction as a soft
-    obstacle and lags. Both keep pressing; on this scene the ASMC's mean
-    force drops about 2 N while the tool slides (−13.1 N, σ 3.5 N, against
-    −15.0 N for the CAC) — measured, not yet explained."""
-    from asmc.sim import run
-
-    metrics = {}
-    for controller in ("asmc", "cac"):
-        result = run(controller, seconds=10.0)
-        assert result.faults == []
-        keep = result.t >= 1.0
-        tolerance = {"asmc": 2.5, "cac": 1.0}[controller]
-        assert abs(result.wrench[keep, 2].mean() + 15.0) < tolerance, controller
-        metrics[controller] = result.metrics()
-    assert metrics["asmc"]["tracking_rms"] < 0.003, metrics["asmc"]
-    assert metrics["cac"]["tracking_rms"] > 3 * metrics["asmc"]["tracking_rms"], metrics
-    assert metrics["asmc"]["max_abs_fx"] < 20.0 and metrics["asmc"]["max_abs_fy"] < 20.0
-
-
-def test_a_recorded_sim_run_reads_back(tmp_path):
-    import json
-
-    from mcap.reader import make_reader
-
-    from asmc.sim import run
-
-    path = tmp_path / "circle.mcap"
-    result = run("asmc", seconds=1.0, record=str(path))
-    with path.open("rb") as f:
-        topics = [c.topic for _, c, _ in make_reader(f).iter_messages()]
-    assert topics.count("/wrench") == len(result.t) == 50
-    assert topics.count("/tf") == 50
-    json.dumps(result.metrics())  # metrics are plain JSON

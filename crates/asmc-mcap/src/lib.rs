@@ -38,6 +38,9 @@ use asmc_core::kinematics::rotation_from_rpy;
 use nalgebra::{IsometryMatrix3, Rotation3, SVector, UnitQuaternion, Vector3, Vector6};
 use serde_json::{Value, json};
 
+mod background;
+
+pub use background::BackgroundRecorder;
 pub use mcap::McapError;
 
 /// Errors of the recorder (the MCAP writer's, with I/O).

@@ -1,10 +1,8 @@
 //! `asmc.Recorder`: the MCAP recorder of `asmc-mcap` for Python runs.
 
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::BufWriter;
 
-use asmc_mcap::{Level, Recorder as CoreRecorder, SceneBox, Tick};
+use asmc_mcap::{BackgroundRecorder, Level, SceneBox, Tick};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
@@ -26,15 +24,20 @@ type PyBox<'py> = (
 
 /// Records a run to an MCAP file that Foxglove opens (topics in the Rust
 /// docs of `asmc-mcap`); chunks are closed every second of log time, so a
-/// killed run still leaves a readable file. Use as a context manager.
+/// killed run still leaves a readable file. Encoding, compression and I/O
+/// run on a writer thread (`asmc_mcap::BackgroundRecorder`): a call only
+/// copies its data into a queue. Use as a context manager.
 #[pyclass(module = "asmc._core")]
 pub struct Recorder {
-    inner: Option<CoreRecorder<BufWriter<File>>>,
-    chain: Option<asmc_core::Chain<N>>,
+    inner: Option<BackgroundRecorder<N>>,
 }
 
+/// Batches (of `asmc_mcap::BackgroundRecorder` size) the writer may fall
+/// behind by before a call waits for it.
+const QUEUE: usize = 16;
+
 impl Recorder {
-    fn open(&mut self) -> PyResult<&mut CoreRecorder<BufWriter<File>>> {
+    fn open(&mut self) -> PyResult<&mut BackgroundRecorder<N>> {
         self.inner
             .as_mut()
             .ok_or_else(|| AsmcError::new_err("the recorder is closed"))
@@ -52,11 +55,14 @@ impl Recorder {
         metadata: Option<BTreeMap<String, String>>,
         chain: Option<&Chain>,
     ) -> PyResult<Self> {
-        let inner = CoreRecorder::create(path, &metadata.unwrap_or_default()).map_err(io)?;
-        Ok(Self {
-            inner: Some(inner),
-            chain: chain.map(|c| c.inner.clone()),
-        })
+        let inner = BackgroundRecorder::create(
+            path,
+            &metadata.unwrap_or_default(),
+            chain.map(|c| c.inner.clone()),
+            QUEUE,
+        )
+        .map_err(io)?;
+        Ok(Self { inner: Some(inner) })
     }
 
     /// Record one tick at `time` (s of robot or simulation time).
@@ -97,13 +103,7 @@ impl Recorder {
             reference: &reference,
             diagnostics: &diagnostics.inner,
         };
-        let chain = self.chain.clone();
-        let rec = self.open()?;
-        rec.record(&tick).map_err(io)?;
-        if let Some(chain) = &chain {
-            rec.record_transforms(time, chain, &q).map_err(io)?;
-        }
-        Ok(())
+        self.open()?.record(&tick).map_err(io)
     }
 
     /// `/scene`: boxes as `(id, position (3,), rotation (3, 3), size (3,),
@@ -120,7 +120,7 @@ impl Recorder {
                 color: *color,
             });
         }
-        self.open()?.record_scene(time, &list).map_err(io)
+        self.open()?.record_scene(time, list).map_err(io)
     }
 
     /// `/ft_sensor/raw`: a raw wrench reading (6,).
@@ -152,8 +152,7 @@ impl Recorder {
                 "seconds: must be finite and > 0, not {seconds}"
             )));
         }
-        self.open()?.flush_interval(seconds);
-        Ok(())
+        self.open()?.flush_interval(seconds).map_err(io)
     }
 
     /// Write the summary and close the file (again: no-op).

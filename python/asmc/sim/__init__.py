@@ -1,10 +1,37 @@
-"""MuJoCo simulation of the Sawyer surface-contact task (needs ``mujoco``).
+"""MuJoCo simulation of the Sawyer surface-contact task.
 
 Built at run time from the project's ``urdf/sawyer.urdf``: no model is
-downloaded. See :mod:`asmc.sim.scene`.
+downloaded. The scene (:mod:`asmc.sim.scene`), its events
+(:mod:`asmc.sim.events`), experiments as TOML files
+(:mod:`asmc.sim.scenario`), closed-loop runs (:mod:`asmc.sim.runner`), their
+metrics (:mod:`asmc.sim.metrics`) and the ``asmc-sim`` command line
+(:mod:`asmc.sim.cli`).
+
+Example::
+
+    from asmc.sim import Scenario, run
+
+    result = run(Scenario.load("circle", {"duration": 5.0}))
+    print(result.metrics()["fz_error_rms"])
 """
 
-from asmc.sim.run import Result, circle, run
+from asmc.sim.events import EventError, Timeline
+from asmc.sim.metrics import Limits, Traces
+from asmc.sim.runner import Result, circle, run
+from asmc.sim.scenario import Scenario, ScenarioError
 from asmc.sim.scene import ForceTorqueSensor, Scene, SceneConfig
 
-__all__ = ["ForceTorqueSensor", "Result", "Scene", "SceneConfig", "circle", "run"]
+__all__ = [
+    "EventError",
+    "ForceTorqueSensor",
+    "Limits",
+    "Result",
+    "Scenario",
+    "ScenarioError",
+    "Scene",
+    "SceneConfig",
+    "Timeline",
+    "Traces",
+    "circle",
+    "run",
+]

@@ -1,6 +1,7 @@
 """The scene: the Sawyer from ``urdf/sawyer.urdf``, integrated-velocity joint
 servos, gravity compensation, a wrist force/torque sensor on the tool body,
-and a plate on springs (normal slide and two tilt hinges) under a mocap base.
+a plate on springs (normal slide and two tilt hinges) under a mocap base,
+and obstacle plates on mocap bodies.
 
 The sensor reading is what the flange exerts on the tool (MuJoCo's ``force``
 and ``torque`` sensors on a site of the separate tool body), which includes
@@ -8,6 +9,11 @@ the tool's weight. :class:`ForceTorqueSensor` turns it into the library's
 convention — the wrench of the environment on the tool, in tool axes, about
 the tool tip — compensates the known tool mass, and low-passes it at the
 physics rate.
+
+Speed: :meth:`Scene.advance` runs the physics steps of one controller tick in
+one call into MuJoCo (``mujoco.rollout``, which returns every step's sensor
+data), so no Python runs per physics step; the sensor conversion is one
+constant linear map and the filter one weighted sum per tick.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+from mujoco import rollout
 
 #: The project's ``urdf/sawyer.urdf``, shipped in the package (``asmc/data``
 #: links to it in the repository).
@@ -24,6 +31,18 @@ DEFAULT_URDF = Path(__file__).resolve().parents[1] / "data" / "sawyer.urdf"
 JOINTS = tuple(f"right_j{i}" for i in range(7))
 #: The paper's home posture q0 (rad).
 HOME = np.array([0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382])
+#: The paper's obstacle plates (polycarbonate, §6.1), m.
+OBSTACLE_SIZES = ((0.23, 0.30, 0.01), (0.16, 0.30, 0.01))
+#: How far an obstacle's collision box reaches below the plate's top, m: it
+#: stands 10 mm proud of the surface, and a tool pressing a softened plate
+#: down cannot slip under it. Obstacles do not collide with the plate.
+OBSTACLE_ROOT = 0.02
+#: Where an obstacle that is "out" waits: far below the plate, m.
+PARKED = np.array([0.0, 0.0, -2.0])
+
+# Contact groups: the tool touches the plate and the obstacles; the
+# obstacles never touch the plate (they ride on its base).
+_PLATE_BIT, _OBSTACLE_BIT = 1, 2
 
 
 @dataclass(frozen=True)
@@ -38,7 +57,9 @@ class SceneConfig:
     #: Menagerie's position gains: a joint then follows a velocity step to
     #: 90 % in 20–24 ms (overshoot ≤ 17 %, at the wrist), as the paper's
     #: fast joint servos assume; with the Menagerie's gains it took ~200 ms,
-    #: which broke every controller in the prototype.
+    #: which broke every controller in the prototype. Servo torques are
+    #: limited to the URDF's joint efforts (80, 80, 40, 40, 9, 9, 9 N·m) on
+    #: top of the gravity compensation.
     servo_kp: tuple[float, ...] = (51200.0,) * 4 + (32000.0,) * 3
     #: Servo damping as a fraction of kp, s (sets the velocity time constant).
     servo_kv_ratio: float = 0.01
@@ -52,25 +73,54 @@ class SceneConfig:
     #: Tilt springs of the plate, N·m/rad, and damping, N·m·s/rad.
     tilt_stiffness: float = 27.0
     tilt_damping: float = 0.5
-    #: Sliding friction of both the tool and the plate (set on both, since
-    #: MuJoCo uses the larger of the two).
+    #: Sliding friction of the tool, the plate and the obstacles (set on
+    #: all, since MuJoCo uses the larger of two).
     friction: float = 0.3
     #: Plate top relative to the tool face at `home`, m (> 0: pressed in).
     preload: float = 0.0
+    #: The plate's centre relative to the tool tip at `home`, m (x, y in the
+    #: base frame): by default the centre of the paper's circle, which
+    #: starts at home and lies 80 mm behind it along −x.
+    plate_offset: tuple[float, float] = (-0.08, 0.0)
     #: Initial joint positions, rad.
     home: tuple[float, ...] = tuple(HOME)
+    #: Where the tilt compliance sits: "contact" — a thin pad under the
+    #: tool face on two spring hinges through the face centre, so the torque
+    #: grows with the tilt of the tool relative to the surface right where
+    #: they touch, as on a plate lying on a table; "plate" — hinges through
+    #: the plate's centre (a see-saw: a tool 0.16 m off-centre pressing 15 N
+    #: tilts it 5°).
+    tilt_compliance: str = "contact"
+    #: Mass of the contact pad, kg, and the rotor inertia of its hinges,
+    #: kg·m² (keeps the pad's tilt mode near 25 Hz, stable at 2 ms steps).
+    pad_mass: float = 0.002
+    pad_armature: float = 0.001
+    #: Obstacle plates (edge lengths, m), each held by a scripted mocap
+    #: handle through a horizontal spring (N/m) and damper (N·s/m).
+    obstacle_stiffness: float = 2000.0
+    obstacle_damping: float = 40.0
+    #: Mass of an obstacle, kg (230 × 300 × 10 mm of polycarbonate: 0.83).
+    obstacle_mass: float = 0.83
+    obstacles: tuple[tuple[float, float, float], ...] = ()
     #: URDF file.
     urdf: str = str(DEFAULT_URDF)
 
 
 @dataclass
 class Scene:
-    """A compiled scene and its state (MuJoCo's model/data split)."""
+    """A compiled scene and its state (MuJoCo's model/data split).
+
+    Mocap bodies: the plate's base (the "table" it lies on) and one per
+    obstacle. :meth:`advance` takes their poses per physics step.
+    """
 
     config: SceneConfig
     model: mujoco.MjModel
     data: mujoco.MjData = field(init=False)
     ids: dict[str, int] = field(init=False)
+    #: The plate base's position at rest (its centre, half the plate
+    #: thickness below the tool face at home), m.
+    plate_origin: np.ndarray = field(init=False)
 
     @classmethod
     def build(cls, config: SceneConfig | None = None) -> Scene:
@@ -85,17 +135,31 @@ class Scene:
             "tool_tip": m.site("tool_tip").id,
             "tool": m.body("tool").id,
             "plate_z": m.joint("plate_z").qposadr[0],
-            "plate_rx": m.joint("plate_rx").qposadr[0],
-            "plate_ry": m.joint("plate_ry").qposadr[0],
+            "plate_z_joint": m.joint("plate_z").id,
         }
+        hinges = ("pad_rx", "pad_ry") if self.config.tilt_compliance == "contact" else ("plate_rx", "plate_ry")
+        self.tilt_joints = [m.joint(h).id for h in hinges]
+        self.mocap_ids = [int(m.body_mocapid[m.body("plate_base").id])] + [
+            int(m.body_mocapid[m.body(f"obstacle{i}_handle").id]) for i in range(len(self.config.obstacles))
+        ]
+        self.plate_origin = m.body_pos[m.body("plate_base").id].copy()
+        self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self._control_spec = int(
+            mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS | mujoco.mjtState.mjSTATE_MOCAP_QUAT
+        )
+        self._state0 = np.empty((1, mujoco.mj_stateSize(m, self._spec)))
+        self._rollout = rollout.Rollout(nthread=0)
         self.reset()
 
     def reset(self, q: np.ndarray | None = None) -> None:
-        """Joints at `q` (default: home) at rest, servos holding them."""
+        """Joints at `q` (default: home) at rest, servos holding them,
+        obstacles parked."""
         q = np.asarray(self.config.home if q is None else q, dtype=float)
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:7] = q
         self.data.act[:7] = q
+        for i in range(1, len(self.mocap_ids)):
+            self.data.mocap_pos[self.mocap_ids[i]] = PARKED
         mujoco.mj_forward(self.model, self.data)
 
     @property
@@ -106,14 +170,73 @@ class Scene:
     def qd(self) -> np.ndarray:
         return self.data.qvel[:7].copy()
 
+    @property
+    def nmocap(self) -> int:
+        return len(self.mocap_ids)
+
     def step(self, qd_command: np.ndarray) -> None:
-        """One physics step with joint velocity commands (rad/s)."""
+        """One physics step with joint velocity commands (rad/s), mocap
+        bodies where they are."""
         self.data.ctrl[:7] = qd_command
         mujoco.mj_step(self.model, self.data)
 
+    def mocap_controls(self, pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
+        """Control rows for :meth:`advance` from mocap poses per step,
+        `pos` (steps × nmocap × 3) and `quat` (steps × nmocap × 4, w x y z),
+        ordered as :attr:`mocap_ids` (plate base first)."""
+        steps = pos.shape[0]
+        rows = np.zeros((steps, self.model.nu + 7 * self.model.nmocap))
+        nu, nm = self.model.nu, self.model.nmocap
+        for k, mid in enumerate(self.mocap_ids):
+            rows[:, nu + 3 * mid : nu + 3 * mid + 3] = pos[:, k]
+            rows[:, nu + 3 * nm + 4 * mid : nu + 3 * nm + 4 * mid + 4] = quat[:, k]
+        return rows
+
+    def advance(self, qd_command: np.ndarray, controls: np.ndarray, sensordata: np.ndarray) -> None:
+        """``len(controls)`` physics steps in one call into MuJoCo: joint
+        velocity commands `qd_command` throughout, mocap poses per step from
+        `controls` (rows from :meth:`mocap_controls`; their first ``nu``
+        columns are overwritten). Every step's sensor data goes to
+        `sensordata` (steps × nsensordata)."""
+        m, d = self.model, self.data
+        controls[:, :7] = qd_command
+        mujoco.mj_getState(m, d, self._state0[0], self._spec)
+        self._rollout.rollout(
+            [m],
+            [d],
+            self._state0,
+            controls[None],
+            control_spec=self._control_spec,
+            skip_checks=True,
+            nstep=controls.shape[0],
+            initial_warmstart=d.qacc_warmstart[None],
+            state=None,
+            sensordata=sensordata[None],
+        )
+
+    def set_plate_stiffness(self, normal: float, tilt: float) -> None:
+        """Plate springs, N/m and N·m/rad (e.g. softer while lifted)."""
+        m = self.model
+        m.jnt_stiffness[self.ids["plate_z_joint"]] = normal
+        m.jnt_stiffness[self.tilt_joints] = tilt
+
     def plate_spring_force(self) -> float:
         """Force of the plate's normal spring on the plate, N (up > 0)."""
-        return -self.config.plate_stiffness * float(self.data.qpos[self.ids["plate_z"]])
+        k = self.model.jnt_stiffness[self.ids["plate_z_joint"]]
+        return -float(k) * float(self.data.qpos[self.ids["plate_z"]])
+
+    def contact_friction(self) -> dict[str, float]:
+        """Sliding friction per contact geom, as MuJoCo will combine them."""
+        m = self.model
+        return {
+            m.geom(g).name: float(m.geom_friction[g, 0])
+            for g in range(m.ngeom)
+            if m.geom_contype[g] or m.geom_conaffinity[g]
+        }
+
+    def close(self) -> None:
+        """Release the rollout helper (also done at garbage collection)."""
+        self._rollout.close()
 
 
 def _compile(c: SceneConfig) -> mujoco.MjModel:
@@ -130,17 +253,64 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
         geom.contype = 0
         geom.conaffinity = 0
     tool = spec.body("tool")
-    for geom in tool.geoms:
-        if geom.type == mujoco.mjtGeom.mjGEOM_BOX:
-            geom.contype, geom.conaffinity, geom.condim = 1, 1, 3
-            geom.friction = friction
+    box = next(g for g in tool.geoms if g.type == mujoco.mjtGeom.mjGEOM_BOX)
+    box.name = "tool"
+    if c.tilt_compliance == "contact":
+        # The pad: a slab whose underside is the tool's face, on two
+        # spring hinges through the face centre (tool x and y axes).
+        hx, hy, hz = box.size
+        face = box.pos[2] + hz
+        pad = tool.add_body(name="pad", pos=[0, 0, face])
+        for name, axis in (("pad_rx", [1, 0, 0]), ("pad_ry", [0, 1, 0])):
+            pad.add_joint(
+                name=name,
+                type=mujoco.mjtJoint.mjJNT_HINGE,
+                axis=axis,
+                stiffness=c.tilt_stiffness,
+                damping=c.tilt_damping,
+                armature=c.pad_armature,
+            )
+        pad.add_geom(
+            name="pad",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            # 5 mm tall, up into the tool: an initial overlap with the plate
+            # (the preload) of up to ~4 mm still resolves upwards.
+            size=[hx, hy, 0.0025],
+            pos=[0, 0, -0.0025],
+            mass=c.pad_mass,
+            contype=_PLATE_BIT,
+            conaffinity=_PLATE_BIT,
+            condim=3,
+            friction=friction,
+        )
+        # The tool's sides meet the obstacles (the pad is inside the tool).
+        box.contype = box.conaffinity = _OBSTACLE_BIT
+        box.condim = 3
+        box.friction = friction
+    else:
+        box.contype = box.conaffinity = _PLATE_BIT | _OBSTACLE_BIT
+        box.condim = 3
+        box.friction = friction
     tool.add_site(name="ft", pos=[0, 0, 0])  # the sensor frame: tool-side face
     spec.body("tool_tip").add_site(name="tool_tip")
-    for kind, name in ((mujoco.mjtSensor.mjSENS_FORCE, "ft_force"), (mujoco.mjtSensor.mjSENS_TORQUE, "ft_torque")):
-        spec.add_sensor(name=name, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE, objname="ft")
+    site = mujoco.mjtObj.mjOBJ_SITE
+    spec.add_sensor(name="ft_force", type=mujoco.mjtSensor.mjSENS_FORCE, objtype=site, objname="ft")
+    spec.add_sensor(name="ft_torque", type=mujoco.mjtSensor.mjSENS_TORQUE, objtype=site, objname="ft")
+    # The world's z axis in sensor axes, for the tool-weight compensation.
+    spec.add_sensor(
+        name="ft_up",
+        type=mujoco.mjtSensor.mjSENS_FRAMEZAXIS,
+        objtype=mujoco.mjtObj.mjOBJ_BODY,
+        objname="world",
+        reftype=site,
+        refname="ft",
+    )
     for i, joint in enumerate(JOINTS):
         a = spec.add_actuator(name=f"servo_{joint}", target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         a.set_to_intvelocity(kp=c.servo_kp[i], kv=c.servo_kp[i] * c.servo_kv_ratio, inheritrange=1.0)
+        # Torque limits: the URDF's efforts, kept by MuJoCo as the joint's
+        # actuator force range.
+        spec.joint(joint).actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
 
     # Where the tool face is at home: the plate goes right under it.
     probe = spec.compile()
@@ -149,7 +319,8 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
     mujoco.mj_kinematics(probe, d)
     tip = d.site_xpos[probe.site("tool_tip").id].copy()
     half = np.array(c.plate_size) / 2
-    base = spec.worldbody.add_body(name="plate_base", mocap=True, pos=[tip[0], tip[1], tip[2] + c.preload - half[2]])
+    base_pos = [tip[0] + c.plate_offset[0], tip[1] + c.plate_offset[1], tip[2] + c.preload - half[2]]
+    base = spec.worldbody.add_body(name="plate_base", mocap=True, pos=base_pos)
     plate = base.add_body(name="plate")
     plate.gravcomp = 1.0
     plate.add_joint(
@@ -159,31 +330,71 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
         stiffness=c.plate_stiffness,
         damping=c.plate_damping,
     )
-    for name, axis in (("plate_rx", [1, 0, 0]), ("plate_ry", [0, 1, 0])):
-        plate.add_joint(
-            name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=axis, stiffness=c.tilt_stiffness, damping=c.tilt_damping
-        )
+    if c.tilt_compliance == "plate":
+        for name, axis in (("plate_rx", [1, 0, 0]), ("plate_ry", [0, 1, 0])):
+            plate.add_joint(
+                name=name,
+                type=mujoco.mjtJoint.mjJNT_HINGE,
+                axis=axis,
+                stiffness=c.tilt_stiffness,
+                damping=c.tilt_damping,
+            )
     plate.add_geom(
         name="plate",
         type=mujoco.mjtGeom.mjGEOM_BOX,
         size=half.tolist(),
         mass=c.plate_mass,
         friction=friction,
-        contype=1,
-        conaffinity=1,
+        contype=_PLATE_BIT,
+        conaffinity=_PLATE_BIT,
         condim=3,
     )
+    for i, size in enumerate(c.obstacles):
+        # The scripted handle (mocap) holds the obstacle through a stiff
+        # horizontal spring, as a hand holds a plate: a rigid wall would
+        # reach ~60 N within one 20 ms tick against the stiff arm.
+        handle = spec.worldbody.add_body(name=f"obstacle{i}_handle", mocap=True, pos=PARKED.tolist())
+        body = handle.add_body(name=f"obstacle{i}")
+        body.gravcomp = 1.0
+        for axis_name, axis in (("x", [1, 0, 0]), ("y", [0, 1, 0])):
+            body.add_joint(
+                name=f"obstacle{i}_{axis_name}",
+                type=mujoco.mjtJoint.mjJNT_SLIDE,
+                axis=axis,
+                stiffness=c.obstacle_stiffness,
+                damping=c.obstacle_damping,
+            )
+        sx, sy, sz = size
+        body.add_geom(
+            name=f"obstacle{i}",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            # From OBSTACLE_ROOT below the body origin (the plate's top) to
+            # `sz` above it.
+            size=[sx / 2, sy / 2, (sz + OBSTACLE_ROOT) / 2],
+            pos=[0, 0, (sz - OBSTACLE_ROOT) / 2],
+            friction=friction,
+            contype=_OBSTACLE_BIT,
+            conaffinity=_OBSTACLE_BIT,
+            condim=3,
+            mass=c.obstacle_mass,
+            rgba=[0.9, 0.5, 0.2, 0.8],
+        )
     return spec.compile()
 
 
 class ForceTorqueSensor:
     """The wrist sensor as the controller sees it.
 
-    Each :meth:`update` (call it every physics step) reads MuJoCo's sensor
-    (flange on tool, sensor frame), subtracts the tool's weight, converts to
-    the wrench of the environment on the tool about the tool tip in tool
-    axes, adds optional seeded noise and bias, and runs a first-order
-    low-pass (default 73 Hz, the Nano25 electronics).
+    Per physics step it takes MuJoCo's sensor reading (flange on tool, in
+    sensor axes), subtracts the tool's weight, converts to the wrench of the
+    environment on the tool about the tool tip in tool axes, adds optional
+    seeded noise and bias, and runs a first-order low-pass (default 73 Hz,
+    the Nano25 electronics). With the sensor frame fixed in the tool all of
+    this except the filter is one constant linear map of the sensor data
+    (force, torque, the world's z axis in sensor axes), see :meth:`convert`.
+
+    Call :meth:`update` after each :meth:`Scene.step`, or :meth:`update_block`
+    with the sensor data of a :meth:`Scene.advance`.
     """
 
     def __init__(self, scene: Scene, cutoff_hz: float = 73.0, noise: float = 0.0, bias=None, seed: int = 0):
@@ -191,31 +402,80 @@ class ForceTorqueSensor:
         self.alpha = 1.0 - np.exp(-2 * np.pi * cutoff_hz * scene.config.timestep)
         self.noise = noise
         self.bias = np.zeros(6) if bias is None else np.asarray(bias, dtype=float)
+        if self.bias.shape != (6,):
+            raise ValueError(f"bias: expected 6 values, got shape {self.bias.shape}")
         self.rng = np.random.default_rng(seed)
         self.filtered: np.ndarray | None = None
+        self._map = _sensor_map(scene)
+        self._weights: dict[int, tuple[float, np.ndarray]] = {}
+
+    def convert(self, sensordata: np.ndarray) -> np.ndarray:
+        """Raw wrenches (rows × 6, library convention, weight compensated,
+        no noise or filter) from rows of MuJoCo sensor data."""
+        return sensordata[..., :9] @ self._map.T
 
     def raw(self) -> np.ndarray:
-        """The environment's wrench on the tool, tool axes, about the tip."""
-        m, d, ids = self.scene.model, self.scene.data, self.scene.ids
-        rot = d.site_xmat[ids["ft"]].reshape(3, 3)  # sensor axes = tool axes
-        f_flange = rot @ d.sensordata[0:3]
-        t_flange = rot @ d.sensordata[3:6]
-        mass = m.body_mass[ids["tool"]]
-        gravity = mass * m.opt.gravity
-        com = d.xipos[ids["tool"]]
-        site = d.site_xpos[ids["ft"]]
-        tip = d.site_xpos[ids["tool_tip"]]
-        # At rest: flange + gravity + environment = 0 (forces, and torques
-        # about the sensor site).
-        f_env = -f_flange - gravity
-        t_env_site = -t_flange - np.cross(com - site, gravity)
-        t_env_tip = t_env_site + np.cross(site - tip, f_env)
-        return np.concatenate([rot.T @ f_env, rot.T @ t_env_tip])
+        """The environment's wrench on the tool now, tool axes, about the tip."""
+        return self.convert(self.scene.data.sensordata)
 
     def update(self) -> np.ndarray:
         """One physics step of the sensor; returns the filtered wrench."""
-        w = self.raw() + self.bias
+        return self.update_block(self.scene.data.sensordata[None])
+
+    def update_block(self, sensordata: np.ndarray, raw_out: np.ndarray | None = None) -> np.ndarray:
+        """Several physics steps (rows of sensor data, oldest first); returns
+        the filtered wrench after the last. `raw_out` (rows × 6), if given,
+        receives each step's unfiltered reading (with noise and bias)."""
+        w = self.convert(sensordata) + self.bias
         if self.noise > 0:
-            w = w + self.rng.normal(0.0, self.noise, 6)
-        self.filtered = w if self.filtered is None else self.filtered + self.alpha * (w - self.filtered)
+            w += self.rng.normal(0.0, self.noise, w.shape)
+        if raw_out is not None:
+            raw_out[...] = w
+        if self.filtered is None:  # the filter starts at the first reading
+            self.filtered = w[0].copy()
+            w = w[1:]
+            if len(w) == 0:
+                return self.filtered
+        # y_k = y_{k-1} + α (x_k − y_{k-1}) over the block: y_n = (1 − α)ⁿ y_0 + Σ α (1 − α)^{n−k} x_k.
+        decay, weights = self._block_weights(len(w))
+        self.filtered = decay * self.filtered + weights @ w
         return self.filtered
+
+    def _block_weights(self, n: int) -> tuple[float, np.ndarray]:
+        if n not in self._weights:
+            a = self.alpha
+            self._weights[n] = ((1 - a) ** n, a * (1 - a) ** np.arange(n - 1, -1, -1))
+        return self._weights[n]
+
+
+def _sensor_map(scene: Scene) -> np.ndarray:
+    """The 6 × 9 map from sensor data (f, t: flange on tool in sensor axes;
+    u: the world's z axis in sensor axes) to the environment's wrench on the
+    tool, tool axes, about the tip. At rest flange + weight + environment = 0:
+
+        f_env = −f − m g u⁻,         with the weight m g u⁻ = −m |g| u,
+        τ_env(site) = −t − c × (m g u⁻),
+        τ_env(tip) = τ_env(site) − p × f_env,
+
+    with c the tool's centre of mass and p the tip, both in sensor axes
+    (constant: the sensor site, the tool body and the tip are one body).
+    """
+    m, d, ids = scene.model, mujoco.MjData(scene.model), scene.ids
+    mujoco.mj_kinematics(m, d)
+    mujoco.mj_comPos(m, d)
+    rot = d.site_xmat[ids["ft"]].reshape(3, 3)
+    site = d.site_xpos[ids["ft"]]
+    # Everything below the sensor (tool, pad): its mass and, at rest, its
+    # centre of mass.
+    c = rot.T @ (d.subtree_com[ids["tool"]] - site)
+    p = rot.T @ (d.site_xpos[ids["tool_tip"]] - site)
+    g = float(np.linalg.norm(m.opt.gravity))
+    weight = -m.body_subtreemass[ids["tool"]] * g * np.eye(3)  # weight (sensor axes) = weight @ u
+
+    def cross(v: np.ndarray) -> np.ndarray:
+        return np.array([[0, -v[2], v[1]], [v[2], 0, -v[0]], [-v[1], v[0], 0]])
+
+    f_map = np.hstack([-np.eye(3), np.zeros((3, 3)), -weight])
+    t_site = np.hstack([np.zeros((3, 3)), -np.eye(3), -cross(c) @ weight])
+    t_tip = t_site - cross(p) @ f_map
+    return np.vstack([f_map, t_tip])

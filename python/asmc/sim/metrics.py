@@ -1,0 +1,126 @@
+"""What a run measured: traces per tick and the metrics computed from them,
+the same whether they come from a run in memory or from its MCAP log."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+#: Rows of level 1, in the library's order.
+ROWS = ("z", "alpha", "beta", "x", "y")
+
+
+@dataclass
+class Traces:
+    """Per-tick traces of a run (base frame poses, tool-frame wrench)."""
+
+    #: Tick times, s.
+    t: np.ndarray
+    #: Sensor wrench the controller saw (environment on tool), N and N·m.
+    wrench: np.ndarray
+    #: Measured and reference tool poses [x y z α β γ], m and rad.
+    pose: np.ndarray
+    reference: np.ndarray
+    #: Adaptive weights W̄ and effective gains W̄u⁺ per level-1 row.
+    weights: np.ndarray
+    gains: np.ndarray
+    #: σ per level-1 row, and which rows were active.
+    sigma: np.ndarray
+    active: np.ndarray
+    faults: list[str] = field(default_factory=list)
+    #: Joint velocity commands sent each tick, rad/s (runs in memory only).
+    command: np.ndarray | None = None
+
+    @classmethod
+    def empty(cls) -> Traces:
+        z = np.zeros((0, 6))
+        r = np.zeros((0, len(ROWS)))
+        return cls(np.zeros(0), z, z, z, r, r, r, r.astype(bool))
+
+
+@dataclass(frozen=True)
+class Limits:
+    """What the metrics compare against."""
+
+    fz_ref: float = -15.0
+    fx_max: float = 20.0
+    fy_max: float = 20.0
+    #: Seconds left out of the force and tracking figures (the start).
+    settle: float = 1.0
+
+
+def phases(active: np.ndarray, merge_gap: int = 25) -> int:
+    """Number of separate stretches during which a row was active; gaps of
+    fewer than `merge_gap` ticks (0.5 s at 50 Hz: the rows chatter on and
+    off along an obstacle) do not split a stretch."""
+    on = np.flatnonzero(np.asarray(active, dtype=bool))
+    if on.size == 0:
+        return 0
+    return int(1 + np.count_nonzero(np.diff(on) > merge_gap))
+
+
+def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
+    """Force error RMS and peak, lateral force peaks against their limits,
+    tracking RMS and peak (xy, after `settle`), final weights and gains,
+    inequality activity, faults; plain JSON types."""
+    n = len(tr.t)
+    if n == 0:
+        return {"ticks": 0, "faults": list(tr.faults)}
+    keep = tr.t >= limits.settle
+    if not keep.any():  # a run shorter than the settling time
+        keep = np.ones(n, dtype=bool)
+    fz_err = tr.wrench[keep, 2] - limits.fz_ref
+    xy = np.linalg.norm(tr.reference[keep, :2] - tr.pose[keep, :2], axis=1)
+    return {
+        "ticks": n,
+        "duration": float(tr.t[-1] + (tr.t[1] - tr.t[0] if n > 1 else 0.0)),
+        "fz_mean": float(tr.wrench[keep, 2].mean()),
+        "fz_error_rms": float(np.sqrt(np.mean(fz_err**2))),
+        "fz_error_peak": float(np.abs(fz_err).max()),
+        "max_abs_fx": float(np.abs(tr.wrench[:, 0]).max()),
+        "max_abs_fy": float(np.abs(tr.wrench[:, 1]).max()),
+        "fx_max": limits.fx_max,
+        "fy_max": limits.fy_max,
+        "tracking_rms": float(np.sqrt(np.mean(xy**2))),
+        "tracking_peak": float(xy.max()),
+        "final_weights": dict(zip(ROWS, tr.weights[-1].tolist(), strict=True)),
+        "final_gains": dict(zip(ROWS, tr.gains[-1].tolist(), strict=True)),
+        "max_sigma_inequality": {r: float(tr.sigma[:, i].max()) for i, r in enumerate(ROWS) if i >= 3},
+        "active_fraction": {r: float(tr.active[:, i].mean()) for i, r in enumerate(ROWS) if i >= 3},
+        "active_phases": {r: phases(tr.active[:, i]) for i, r in enumerate(ROWS) if i >= 3},
+        "faults": list(tr.faults),
+    }
+
+
+def summary(m: dict[str, Any], title: str = "") -> str:
+    """One screen of text from :func:`metrics`."""
+    if m.get("ticks", 0) == 0:
+        return f"{title}: no ticks ran" + "".join(f"\n  fault: {f}" for f in m.get("faults", []))
+    w, g = m["final_weights"], m["final_gains"]
+    smc = m.get("controller") != "cac"  # the admittance controller has no σ, W̄
+    lines = [
+        title,
+        f"  ticks {m['ticks']} ({m['duration']:.1f} s)",
+        f"  force Fz: mean {m['fz_mean']:.2f} N, error RMS {m['fz_error_rms']:.2f} N, peak {m['fz_error_peak']:.2f} N",
+        f"  lateral: max |Fx| {m['max_abs_fx']:.2f} N (limit {m['fx_max']:g}),"
+        f" max |Fy| {m['max_abs_fy']:.2f} N (limit {m['fy_max']:g})",
+        f"  tracking (xy): RMS {1e3 * m['tracking_rms']:.2f} mm, peak {1e3 * m['tracking_peak']:.2f} mm",
+    ]
+    if smc:
+        lines += [
+            "  inequalities: "
+            + ", ".join(
+                f"{r} active {100 * m['active_fraction'][r]:.1f} % in {m['active_phases'][r]} phases,"
+                f" max σ {m['max_sigma_inequality'][r]:.3g} N"
+                for r in ("x", "y")
+            ),
+            "  final W̄: " + " ".join(f"{r} {v:.4g}" for r, v in w.items()),
+            "  final W̄u⁺: " + " ".join(f"{r} {v:.4g}" for r, v in g.items()),
+        ]
+    if "wall_time" in m:
+        lines.append(f"  wall time {m['wall_time']:.2f} s ({m['real_time_factor']:.0f}× real time)")
+    faults = m.get("faults", [])
+    lines.append("  faults: none" if not faults else "  faults:\n" + "\n".join(f"    {f}" for f in faults))
+    return "\n".join(line for line in lines if line)

@@ -1,0 +1,76 @@
+"""Metrics from a recorded run: the MCAP log written by :func:`asmc.sim.run`
+(or any recording with the same topics) read back into :class:`Traces`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from asmc.sim.metrics import ROWS, Limits, Traces
+
+_TOPICS = ("/wrench", "/pose", "/reference", "/asmc/gains", "/asmc/sigma", "/asmc/status", "/log")
+_WRENCH = ("fx", "fy", "fz", "tx", "ty", "tz")
+
+
+class ReportError(ValueError):
+    """A file that is not a readable run log."""
+
+
+def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
+    """Traces, the limits the run was held to, and the run's metadata."""
+    from mcap.exceptions import McapError
+    from mcap.reader import make_reader
+
+    p = Path(path)
+    if not p.is_file():
+        raise ReportError(f"{p}: no such file")
+    rows: dict[str, list[Any]] = {t: [] for t in _TOPICS}
+    times: list[float] = []
+    faults: list[str] = []
+    metadata: dict[str, str] = {}
+    try:
+        with p.open("rb") as f:
+            reader = make_reader(f)
+            for _, channel, message in reader.iter_messages(topics=list(_TOPICS)):
+                data = json.loads(message.data)
+                if channel.topic == "/log":
+                    if data.get("level") == 4:  # foxglove.Log ERROR
+                        faults.append(f"t = {message.log_time / 1e9:.2f} s: {data.get('message', '')}")
+                    continue
+                if channel.topic == "/wrench":
+                    times.append(message.log_time / 1e9)
+                rows[channel.topic].append(data)
+        with p.open("rb") as f:
+            for record in make_reader(f).iter_metadata():
+                if record.name == "run":
+                    metadata = dict(record.metadata)
+    except (McapError, json.JSONDecodeError, OSError) as e:
+        raise ReportError(f"{p}: not a readable MCAP run log ({e})") from None
+    n = min(len(rows[t]) for t in _TOPICS if t != "/log")
+    limits = Limits(**json.loads(metadata["limits_json"])) if "limits_json" in metadata else Limits()
+    if n == 0:
+        if not metadata and not faults:
+            raise ReportError(f"{p}: no control ticks and no run metadata: not a run log")
+        empty = Traces.empty()
+        empty.faults = faults
+        return empty, limits, metadata  # the run stopped at its first tick
+
+    def position(msg: dict[str, Any]) -> list[float]:
+        pos = msg["pose"]["position"]
+        return [pos["x"], pos["y"], pos["z"], 0.0, 0.0, 0.0]
+
+    traces = Traces(
+        t=np.array(times[:n]),
+        wrench=np.array([[m[k] for k in _WRENCH] for m in rows["/wrench"][:n]]),
+        pose=np.array([position(m) for m in rows["/pose"][:n]]),
+        reference=np.array([position(m) for m in rows["/reference"][:n]]),
+        weights=np.array([[m["weights"][r] for r in ROWS] for m in rows["/asmc/gains"][:n]]),
+        gains=np.array([[m["effective"][r] for r in ROWS] for m in rows["/asmc/gains"][:n]]),
+        sigma=np.array([[m[r] for r in ROWS] for m in rows["/asmc/sigma"][:n]]),
+        active=np.array([[m["active"][r] for r in ROWS] for m in rows["/asmc/status"][:n]], dtype=bool),
+        faults=faults,
+    )
+    return traces, limits, metadata

@@ -1,0 +1,256 @@
+"""A closed-loop run of a scenario: the controller at its period, the physics
+and the sensor at the physics rate, the scene's events, optional MCAP
+recording, and the run's metrics.
+
+Deterministic: the same scenario (and seed) gives the same traces and the
+same log, whatever the machine's speed (log time is simulation time).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+
+import asmc
+from asmc.sim.metrics import ROWS, Limits, Traces, metrics
+from asmc.sim.scenario import Scenario
+from asmc.sim.scene import ForceTorqueSensor, Scene
+
+#: Physics steps before the first tick, the controller not yet running: the
+#: contact settles from the scene's preload.
+SETTLE_STEPS = 50
+#: Ticks of mocap controls computed at once.
+CHUNK_TICKS = 250
+#: Ticks between two `/scene` messages.
+SCENE_EVERY = 5
+
+
+def circle(t: float, p0: np.ndarray, radius: float = 0.08, period: float = 10.0) -> np.ndarray:
+    """The paper's path: a circle of `radius` (m) in the base xy plane,
+    `period` (s) per turn, starting at the pose `p0` (its centre `radius`
+    behind p0 along −x); z, α, β, γ held at p0's."""
+    a = 2 * np.pi * t / period
+    p = p0.copy()
+    p[0] += radius * (np.cos(a) - 1.0)
+    p[1] += radius * np.sin(a)
+    return p
+
+
+def reference_path(spec: dict[str, Any], p0: np.ndarray) -> Callable[[float], np.ndarray]:
+    """The scenario's `[reference]` as a function of time."""
+    start = float(spec["start"])
+    if spec["path"] == "hold":
+        return lambda t: p0
+    radius, period = float(spec["radius"]), float(spec["period"])
+    return lambda t: circle(max(t - start, 0.0), p0, radius, period)
+
+
+@dataclass
+class Result:
+    """What a run produced."""
+
+    scenario: Scenario
+    traces: Traces
+    limits: Limits
+    wall_time: float
+    #: The MCAP log and the metrics JSON beside it, if recorded.
+    mcap: Path | None = None
+    metrics_path: Path | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def faults(self) -> list[str]:
+        return self.traces.faults
+
+    def metrics(self) -> dict[str, Any]:
+        m = metrics(self.traces, self.limits)
+        m["wall_time"] = self.wall_time
+        m["real_time_factor"] = m.get("duration", 0.0) / self.wall_time if self.wall_time > 0 else 0.0
+        m["scenario"] = self.scenario.name
+        m["controller"] = self.scenario.controller
+        return m
+
+
+def limits_of(scenario: Scenario, cfg: asmc.AsmcConfig | asmc.AdmittanceConfig) -> Limits:
+    if scenario.controller == "asmc":
+        fz, fx, fy = cfg["targets.fz_ref"], cfg["targets.fx_max"], cfg["targets.fy_max"]
+    else:
+        fz, (fx, fy) = cfg["fz_ref"], cfg["lateral_limits"]
+    return Limits(fz_ref=fz, fx_max=fx, fy_max=fy, settle=scenario.settle)
+
+
+def run(
+    scenario: Scenario | str = "circle",
+    *,
+    record: str | Path | None = None,
+    record_raw: bool = False,
+    progress: Callable[[float], None] | None = None,
+) -> Result:
+    """Run `scenario` (a :class:`Scenario` or a name for
+    :meth:`Scenario.load`). With `record`, the run goes to that MCAP file
+    (with `/tf`, `/scene`, events and faults on `/log`; with `record_raw`
+    also every physics step's raw sensor reading) and its metrics to the
+    same path with ``.json``. `progress(fraction)` is called about a hundred
+    times. A controller fault stops the run and is listed in `faults`."""
+    s = scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
+    cfg = s.controller_config()
+    scene, timeline = s.build()
+    sensor = ForceTorqueSensor(
+        scene, cutoff_hz=s.sensor["cutoff_hz"], noise=s.sensor["noise"], bias=s.sensor["bias"], seed=s.seed
+    )
+    chain = asmc.Chain.from_urdf(scene.config.urdf, "right_arm_base_link", "tool_tip")
+    ctl = asmc.Asmc(chain, cfg) if isinstance(cfg, asmc.AsmcConfig) else asmc.Admittance(chain, cfg)
+    ts = float(cfg["ts"])
+    steps = round(ts / scene.config.timestep)
+    if steps < 1 or abs(steps * scene.config.timestep - ts) > 1e-9:
+        raise ValueError(f"scene.timestep {scene.config.timestep} s must divide the controller period {ts} s")
+    limits = limits_of(s, cfg)
+    ticks = round(s.duration / ts)
+
+    sd = np.empty((steps, scene.model.nsensordata))
+    raw = np.empty((steps, 6)) if record_raw else None
+    # Settle: the contact finds its rest with the servos holding home.
+    scene.set_plate_stiffness(*(float(k) for k in timeline.stiffness(0.0)))
+    settle_rows = timeline.controls(-SETTLE_STEPS * scene.config.timestep, SETTLE_STEPS)
+    scene.advance(np.zeros(7), settle_rows, np.empty((SETTLE_STEPS, scene.model.nsensordata)))
+    w = sensor.update()
+    p0 = chain.kinematics(scene.q).pose_vector
+    reference = reference_path(s.reference, p0)
+
+    tr = Traces(
+        t=ts * np.arange(ticks),
+        wrench=np.zeros((ticks, 6)),
+        pose=np.zeros((ticks, 6)),
+        reference=np.zeros((ticks, 6)),
+        weights=np.zeros((ticks, len(ROWS))),
+        gains=np.zeros((ticks, len(ROWS))),
+        sigma=np.zeros((ticks, len(ROWS))),
+        active=np.zeros((ticks, len(ROWS)), dtype=bool),
+        command=(commands := np.zeros((ticks, 7))),
+    )
+    rec = None
+    mcap_path = Path(record) if record is not None else None
+    if mcap_path is not None:
+        mcap_path.parent.mkdir(parents=True, exist_ok=True)
+        rec = asmc.Recorder(str(mcap_path), _metadata(s, cfg, limits), chain=chain)
+    events = _events(s)
+    done = 0
+    every = max(ticks // 100, 1)
+    start = time.perf_counter()
+    try:
+        for tick in range(ticks):
+            t = tick * ts
+            if tick % CHUNK_TICKS == 0:
+                rows = timeline.controls(t, min(CHUNK_TICKS, ticks - tick) * steps)
+                normal, tilt = timeline.stiffness(t + ts * np.arange(CHUNK_TICKS))
+            if timeline.varies_stiffness:
+                scene.set_plate_stiffness(normal[tick % CHUNK_TICKS], tilt[tick % CHUNK_TICKS])
+            q, qd = scene.q, scene.qd
+            p_ref = reference(t)
+            try:
+                qdd, diag = ctl.step(q, qd, w, p_ref)
+            except asmc.ControlFault as e:
+                tr.faults.append(f"t = {t:.2f} s: {e}")
+                if rec:
+                    rec.log(t, "error", f"fault, arm stopped: {e}")
+                break
+            command = qd + ts * qdd
+            if rec:
+                rec.record(t, q, qd, qdd, command, w, p_ref, diag)
+                while events and events[0][0] <= t:
+                    rec.log(t, "info", events.pop(0)[1])
+                if tick % SCENE_EVERY == 0:
+                    rec.scene(t, _boxes(scene))
+            tr.wrench[tick] = w
+            tr.pose[tick] = diag.pose
+            tr.reference[tick] = p_ref
+            tr.weights[tick] = diag.weights
+            tr.gains[tick] = diag.gains
+            tr.sigma[tick] = diag.sigma
+            tr.active[tick] = diag.active
+            commands[tick] = command
+            done = tick + 1
+            k = (tick % CHUNK_TICKS) * steps
+            scene.advance(command, rows[k : k + steps], sd)
+            w = sensor.update_block(sd, raw)
+            if rec and raw is not None:
+                for i in range(steps):
+                    rec.raw_wrench(t + (i + 1) * scene.config.timestep, raw[i])
+            if progress and (tick + 1) % every == 0:
+                progress((tick + 1) / ticks)
+    finally:
+        wall = time.perf_counter() - start
+        if rec:
+            rec.close()
+        scene.close()
+    tr = _truncate(tr, done)
+    result = Result(s, tr, limits, wall, mcap=mcap_path)
+    if mcap_path is not None:
+        result.metrics_path = mcap_path.with_suffix(".json")
+        result.metrics_path.write_text(json.dumps(result.metrics(), indent=2) + "\n")
+    return result
+
+
+def _truncate(tr: Traces, n: int) -> Traces:
+    """The first `n` ticks (a fault ends a run early)."""
+    return Traces(
+        **{
+            f.name: (getattr(tr, f.name) if f.name == "faults" else getattr(tr, f.name)[:n])
+            for f in dataclasses.fields(tr)
+        }
+    )
+
+
+def _metadata(s: Scenario, cfg: asmc.AsmcConfig | asmc.AdmittanceConfig, limits: Limits) -> dict[str, str]:
+    return {
+        "scenario": s.name,
+        "controller": s.controller,
+        "paper": s.paper,
+        "description": s.description,
+        "seed": str(s.seed),
+        "scenario_json": json.dumps(s.to_dict()),
+        "config_json": json.dumps(cfg.to_dict()),
+        "limits_json": json.dumps(limits.__dict__),
+        "mujoco": mujoco.__version__,
+    }
+
+
+def _events(s: Scenario) -> list[tuple[float, str]]:
+    """`/log` messages for the scenario's keyframes, in time order."""
+    out = []
+    for key in s.plate:
+        values = ", ".join(f"{k} {v:g}" for k, v in key.items() if k != "t")
+        out.append((float(key["t"]), f"plate keyframe: {values}"))
+    for i, o in enumerate(s.obstacle):
+        for key in o.get("path", []):
+            values = ", ".join(f"{k} {v:g}" for k, v in key.items() if k != "t")
+            out.append((float(key["t"]), f"obstacle {i} keyframe: {values}"))
+    return sorted(out, key=lambda e: e[0])
+
+
+_PLATE_RGBA = (0.6, 0.7, 0.9, 0.6)
+_OBSTACLE_RGBA = (0.9, 0.5, 0.2, 0.8)
+
+
+def _boxes(scene: Scene) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray, tuple[float, float, float, float]]]:
+    """`/scene` boxes: the plate and the obstacles that are in."""
+    m, d = scene.model, scene.data
+    out = []
+    for name, rgba in (
+        ("plate", _PLATE_RGBA),
+        *((f"obstacle{i}", _OBSTACLE_RGBA) for i in range(len(scene.config.obstacles))),
+    ):
+        g = m.geom(name).id
+        pos = d.geom_xpos[g]
+        if pos[2] < -1.0:  # parked
+            continue
+        out.append((name, pos.copy(), d.geom_xmat[g].reshape(3, 3).copy(), 2 * m.geom_size[g], rgba))
+    return out

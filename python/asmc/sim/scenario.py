@@ -1,0 +1,377 @@
+"""Experiments as data: a scenario is a TOML file naming the controller, its
+configuration, the scene, the sensor, the reference path and the scene's
+events. A new experiment needs a new file, no code.
+
+Keys (all optional but `controller`; units SI)::
+
+    description = "…"            # one line, shown by `asmc-sim list`
+    paper = "6.5"                # the paper's section it reproduces
+    extends = "other"            # start from scenario `other` (beside it, or shipped)
+    controller = "asmc"          # "asmc" or "cac"
+    duration = 30.0              # s
+    settle = 1.0                 # s left out of the force and tracking metrics
+    seed = 0                     # sensor noise
+
+    [config]                     # the controller's configuration
+    preset = "sawyer"            # asmc: "sawyer" or "paper"; cac: "paper"
+    weights = [0.33, 0.3, 0.3, 0.069, 0.069]   # any dotted key of the config
+    rate_filter_hz = "none"      # "none" switches an optional field off
+
+    [scene]                      # asmc.sim.SceneConfig fields
+    preload = 0.0017
+
+    [sensor]
+    cutoff_hz = 73.0
+    noise = 0.0                  # N and N·m, standard deviation per physics step
+    bias = [0, 0, 0, 0, 0, 0]
+
+    [reference]
+    path = "circle"              # "circle" or "hold" (stay at the start pose)
+    radius = 0.08
+    period = 10.0
+    start = 0.0                  # s: hold the start pose until then
+
+    [[plate]]                    # keyframes, see asmc.sim.events
+    t = 80.0
+    z = 0.003
+    stiffness = 2000.0
+
+    [[obstacle]]
+    size = [0.23, 0.30, 0.01]
+    path = [{ t = 0.0, x = -0.28, y = 0.0 }]
+
+A table given by `extends` and the file itself are merged key by key
+(`plate` and `obstacle` lists are replaced whole; `config` only carries over
+when both name the same controller). Unknown keys and bad
+values raise :class:`ScenarioError` naming the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import asmc
+from asmc.sim.events import EventError, Timeline
+from asmc.sim.scene import Scene, SceneConfig
+
+#: The scenarios shipped with the package.
+SCENARIOS = Path(__file__).resolve().parent / "scenarios"
+
+_TOP = {
+    "description",
+    "paper",
+    "extends",
+    "controller",
+    "duration",
+    "settle",
+    "seed",
+    "config",
+    "scene",
+    "sensor",
+    "reference",
+    "plate",
+    "obstacle",
+}
+_PRESETS = {"asmc": ("sawyer", "paper"), "cac": ("paper",)}
+_SENSOR = {"cutoff_hz": 73.0, "noise": 0.0, "bias": [0.0] * 6}
+_REFERENCE = {"path": "circle", "radius": 0.08, "period": 10.0, "start": 0.0}
+#: Scene fields a scenario may set (obstacles come from [[obstacle]]).
+_SCENE_CHOICES = {"tilt_compliance": ("contact", "plate")}
+_SCENE_FIELDS = {f.name: f for f in dataclasses.fields(SceneConfig) if f.name not in ("obstacles", "urdf")}
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot be run; the message names the offending key."""
+
+
+@dataclass
+class Scenario:
+    """A parsed, validated scenario (see the module docs for the keys)."""
+
+    name: str
+    controller: str = "asmc"
+    description: str = ""
+    paper: str = ""
+    duration: float = 10.0
+    settle: float = 1.0
+    seed: int = 0
+    config: dict[str, Any] = field(default_factory=lambda: {"preset": "sawyer"})
+    scene: dict[str, Any] = field(default_factory=lambda: {"preload": 0.0017})
+    sensor: dict[str, Any] = field(default_factory=lambda: dict(_SENSOR))
+    reference: dict[str, Any] = field(default_factory=lambda: dict(_REFERENCE))
+    plate: list[dict[str, float]] = field(default_factory=list)
+    obstacle: list[dict[str, Any]] = field(default_factory=list)
+
+    # ---------------------------------------------------------------- loading
+
+    @classmethod
+    def load(cls, name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> Scenario:
+        """A shipped scenario by name (``asmc-sim list``) or a TOML file,
+        with `overrides` (dotted keys, as ``--set``) applied last."""
+        path = find(name_or_path)
+        data = _read(path, seen=())
+        for key, value in (overrides or {}).items():
+            _set_dotted(data, key, value)
+        return cls.from_dict(path.stem, data)
+
+    @classmethod
+    def from_dict(cls, name: str, data: Mapping[str, Any]) -> Scenario:
+        """Validate a scenario given as a dict (a parsed TOML file)."""
+        unknown = sorted(set(data) - _TOP)
+        if unknown:
+            raise ScenarioError(f"{name}: unknown key `{unknown[0]}` (known: {', '.join(sorted(_TOP))})")
+        s = cls(name=name)
+        s.controller = _choice(data, "controller", ("asmc", "cac"), s.controller)
+        s.description = _text(data, "description")
+        s.paper = _text(data, "paper")
+        s.duration = _number(data, "duration", s.duration, positive=True)
+        s.settle = _number(data, "settle", s.settle, minimum=0.0)
+        seed = data.get("seed", 0)
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ScenarioError(f"seed: expected an integer ≥ 0, got {seed!r}")
+        s.seed = seed
+        s.config = dict(_table(data, "config"))
+        s.config.setdefault("preset", _PRESETS[s.controller][0])
+        s.scene = {"preload": 0.0017} | dict(_table(data, "scene"))
+        s.sensor = dict(_SENSOR) | dict(_table(data, "sensor"))
+        s.reference = dict(_REFERENCE) | dict(_table(data, "reference"))
+        s.plate = list(_list(data, "plate"))
+        s.obstacle = list(_list(data, "obstacle"))
+        s.validate()
+        return s
+
+    def validate(self) -> None:
+        """Check everything by building it once (scene excepted: compiling
+        it is left to :meth:`build`); raises :class:`ScenarioError`."""
+        self.controller_config()
+        self.scene_config()
+        unknown = sorted(set(self.sensor) - set(_SENSOR))
+        if unknown:
+            raise ScenarioError(f"sensor.{unknown[0]}: unknown key (known: {', '.join(_SENSOR)})")
+        _number(self.sensor, "cutoff_hz", 73.0, positive=True, where="sensor.")
+        _number(self.sensor, "noise", 0.0, minimum=0.0, where="sensor.")
+        _vector(self.sensor, "bias", 6, where="sensor.")
+        unknown = sorted(set(self.reference) - set(_REFERENCE))
+        if unknown:
+            raise ScenarioError(f"reference.{unknown[0]}: unknown key (known: {', '.join(_REFERENCE)})")
+        _choice(self.reference, "path", ("circle", "hold"), "circle", where="reference.")
+        _number(self.reference, "radius", 0.08, minimum=0.0, where="reference.")
+        _number(self.reference, "period", 10.0, positive=True, where="reference.")
+        _number(self.reference, "start", 0.0, minimum=0.0, where="reference.")
+        for i, o in enumerate(self.obstacle):
+            where = f"obstacle[{i}]"
+            if not isinstance(o, Mapping):
+                raise ScenarioError(f"{where}: expected a table with `size` and `path`")
+            unknown = sorted(set(o) - {"size", "path"})
+            if unknown:
+                raise ScenarioError(f"{where}.{unknown[0]}: unknown key (known: size, path)")
+            size = _vector(o, "size", 3, where=f"{where}.")
+            if min(size) <= 0:
+                raise ScenarioError(f"{where}.size: edge lengths must be > 0, got {size}")
+            if not isinstance(o.get("path", []), list):
+                raise ScenarioError(f"{where}.path: expected a list of keyframes")
+        try:  # keyframes, against a stand-in scene with the right sizes
+            Timeline(_Placeholder(self.scene_config()), self.plate, [o.get("path", []) for o in self.obstacle])  # type: ignore[arg-type]
+        except EventError as e:
+            raise ScenarioError(str(e)) from None
+
+    # --------------------------------------------------------------- building
+
+    def controller_config(self) -> asmc.AsmcConfig | asmc.AdmittanceConfig:
+        """The controller's configuration: the preset, then each key."""
+        preset = self.config.get("preset")
+        if preset not in _PRESETS[self.controller]:
+            raise ScenarioError(
+                f"config.preset: {self.controller} has presets {', '.join(_PRESETS[self.controller])}, not {preset!r}"
+            )
+        kind = asmc.AsmcConfig if self.controller == "asmc" else asmc.AdmittanceConfig
+        cfg = getattr(kind, preset)()
+        for key, value in self.config.items():
+            if key == "preset":
+                continue
+            if value == "none":  # TOML has no null: "none" switches an optional field off
+                value = None
+            try:
+                cfg[key] = value
+            except (ValueError, TypeError) as e:
+                raise ScenarioError(f"config.{key}: {e}") from None
+        return cfg
+
+    def scene_config(self) -> SceneConfig:
+        values: dict[str, Any] = {}
+        for key, value in self.scene.items():
+            f = _SCENE_FIELDS.get(key)
+            if f is None:
+                raise ScenarioError(f"scene.{key}: unknown key (known: {', '.join(sorted(_SCENE_FIELDS))})")
+            default: Any = f.default
+            if isinstance(default, tuple):
+                values[key] = tuple(_vector(self.scene, key, len(default), where="scene."))
+            elif isinstance(default, str):
+                values[key] = _choice(self.scene, key, _SCENE_CHOICES[key], default, where="scene.")
+            elif isinstance(default, int):
+                if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                    raise ScenarioError(f"scene.{key}: expected an integer ≥ 0, got {value!r}")
+                values[key] = value
+            else:
+                values[key] = _number(self.scene, key, default, where="scene.")
+        for key in ("timestep", "plate_mass", "plate_stiffness", "tilt_stiffness", "armature"):
+            if key in values and values[key] <= 0:
+                raise ScenarioError(f"scene.{key}: must be > 0, not {values[key]}")
+        for key in ("servo_kv_ratio", "plate_damping", "tilt_damping", "friction"):
+            if key in values and values[key] < 0:
+                raise ScenarioError(f"scene.{key}: must be ≥ 0, not {values[key]}")
+        values["obstacles"] = tuple(tuple(float(v) for v in o["size"]) for o in self.obstacle)
+        return SceneConfig(**values)
+
+    def build(self) -> tuple[Scene, Timeline]:
+        """The scene and its events."""
+        scene = Scene.build(self.scene_config())
+        return scene, Timeline(scene, self.plate, [o.get("path", []) for o in self.obstacle])
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario as data (what a run records in its metadata)."""
+        d = dataclasses.asdict(self)
+        d.pop("name")
+        return d
+
+
+@dataclass(frozen=True)
+class _Placeholder:
+    """Just enough of a :class:`Scene` to check keyframes."""
+
+    config: SceneConfig
+    plate_origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+def names() -> list[str]:
+    """The shipped scenarios, sorted."""
+    return sorted(p.stem for p in SCENARIOS.glob("*.toml"))
+
+
+def find(name_or_path: str | Path) -> Path:
+    """The file of a shipped scenario name or a path to a TOML file."""
+    p = Path(name_or_path)
+    if p.suffix == ".toml" or p.exists():
+        if not p.is_file():
+            raise ScenarioError(f"{p}: no such scenario file")
+        return p
+    shipped = SCENARIOS / f"{name_or_path}.toml"
+    if not shipped.is_file():
+        raise ScenarioError(f"no scenario named {str(name_or_path)!r} (asmc-sim list shows them: {', '.join(names())})")
+    return shipped
+
+
+def parse_value(text: str) -> Any:
+    """A ``--set`` value: a TOML value (``3``, ``0.5``, ``[1, 2]``, ``true``,
+    ``"x"``), or the text itself as a string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def _read(path: Path, seen: tuple[Path, ...]) -> dict[str, Any]:
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise ScenarioError(f"{path}: not valid TOML: {e}") from None
+    base_name = data.pop("extends", None)
+    if base_name is None:
+        return data
+    if not isinstance(base_name, str):
+        raise ScenarioError(f"{path}: extends: expected a scenario name, got {base_name!r}")
+    base_path = path.parent / f"{base_name}.toml"
+    if not base_path.is_file():
+        base_path = SCENARIOS / f"{base_name}.toml"
+    if not base_path.is_file():
+        raise ScenarioError(f"{path}: extends: no scenario {base_name!r} beside it or shipped")
+    if base_path.resolve() in seen:
+        raise ScenarioError(f"{path}: extends: a cycle through {base_name!r}")
+    base = _read(base_path, (*seen, path.resolve()))
+    if data.get("controller", base.get("controller")) != base.get("controller"):
+        base.pop("config", None)  # another controller's configuration does not carry over
+    for key, value in data.items():
+        if isinstance(value, dict) and isinstance(base.get(key), dict):
+            base[key] = base[key] | value
+        else:
+            base[key] = value
+    return base
+
+
+def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
+    """``--set duration=5``, ``--set scene.friction=0.5``,
+    ``--set config.tracking.kv=4``: the first part names the top-level key;
+    under `config` the rest is the config's own dotted key."""
+    head, _, rest = key.partition(".")
+    if head not in _TOP or head == "extends":
+        raise ScenarioError(f"--set {key}: unknown key `{head}` (known: {', '.join(sorted(_TOP - {'extends'}))})")
+    if not rest:
+        data[head] = value
+        return
+    table = data.setdefault(head, {})
+    if not isinstance(table, dict):
+        raise ScenarioError(f"--set {key}: `{head}` is not a table")
+    table[rest] = value
+
+
+def _table(data: Mapping[str, Any], key: str) -> Mapping[str, Any]:
+    value = data.get(key, {})
+    if not isinstance(value, Mapping):
+        raise ScenarioError(f"{key}: expected a table, got {value!r}")
+    return value
+
+
+def _list(data: Mapping[str, Any], key: str) -> list[Any]:
+    value = data.get(key, [])
+    if not isinstance(value, list):
+        raise ScenarioError(f"{key}: expected a list of tables ([[{key}]]), got {value!r}")
+    return value
+
+
+def _text(data: Mapping[str, Any], key: str) -> str:
+    value = data.get(key, "")
+    if not isinstance(value, str):
+        raise ScenarioError(f"{key}: expected a string, got {value!r}")
+    return value
+
+
+def _choice(data: Mapping[str, Any], key: str, choices: tuple[str, ...], default: str, where: str = "") -> str:
+    value = data.get(key, default)
+    if value not in choices:
+        raise ScenarioError(f"{where}{key}: expected one of {', '.join(map(repr, choices))}, got {value!r}")
+    return value
+
+
+def _number(
+    data: Mapping[str, Any],
+    key: str,
+    default: float,
+    positive: bool = False,
+    minimum: float | None = None,
+    where: str = "",
+) -> float:
+    value = data.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ScenarioError(f"{where}{key}: expected a finite number, got {value!r}")
+    if positive and value <= 0:
+        raise ScenarioError(f"{where}{key}: must be > 0, not {value}")
+    if minimum is not None and value < minimum:
+        raise ScenarioError(f"{where}{key}: must be ≥ {minimum}, not {value}")
+    return float(value)
+
+
+def _vector(data: Mapping[str, Any], key: str, length: int, where: str = "") -> list[float]:
+    value = data.get(key)
+    if not isinstance(value, list | tuple) or len(value) != length or not all(_finite(v) for v in value):
+        raise ScenarioError(f"{where}{key}: expected {length} finite numbers, got {value!r}")
+    return [float(v) for v in value]
+
+
+def _finite(v: Any) -> bool:
+    return not isinstance(v, bool) and isinstance(v, int | float) and math.isfinite(v)

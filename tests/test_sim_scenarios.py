@@ -1,0 +1,309 @@
+"""Scenarios as data, their events, closed-loop runs and the `asmc-sim`
+command line."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from asmc.sim import Scene, SceneConfig, run
+from asmc.sim.events import EventError, Timeline, quaternion, rotate
+from asmc.sim.scenario import SCENARIOS, Scenario, ScenarioError, names, parse_value
+
+#: Every experiment in the table of the paper's experiments has a file.
+PAPER = {"6.2 A", "6.2 B", "6.3", "6.4", "6.5", "7.2", "7.3", "7.4"}
+
+
+def test_every_shipped_scenario_loads_and_every_experiment_has_one():
+    found = set()
+    for name in names():
+        s = Scenario.load(name)
+        assert s.description and s.paper, name
+        s.controller_config()  # builds
+        found.add(s.paper)
+    assert found >= PAPER, PAPER - found
+    assert len(names()) == len(list(SCENARIOS.glob("*.toml")))
+
+
+@pytest.mark.parametrize("name", names())
+def test_every_scenario_runs_a_short_while(name):
+    result = run(Scenario.load(name, {"duration": 0.4}))
+    assert result.faults == [], result.faults
+    assert len(result.traces.t) == 20
+
+
+def test_paper_series_differ_only_where_they_should():
+    six_three = [Scenario.load(f"initial-gain-{g}") for g in ("0.069", "0.165", "0.225")]
+    gains = [s.controller_config()["weights"][3] * s.controller_config()["u_plus"] for s in six_three]
+    assert gains == pytest.approx([0.069, 0.165, 0.225])
+    assert all(s.obstacle == six_three[0].obstacle for s in six_three)
+    je = {s: Scenario.load(s).controller_config()["jacobian_error"] for s in names() if "jacobian" in s}
+    assert je == {
+        "jacobian-error-asmc-0": 0.0,
+        "jacobian-error-asmc-4": 0.04,
+        "jacobian-error-asmc-15": 0.15,
+        "jacobian-error-cac-0": 0.0,
+        "jacobian-error-cac-4": 0.04,
+        "jacobian-error-cac-5": 0.05,
+    }
+    assert Scenario.load("tilt-cac").controller_config()["ignore_lateral_forces"] is True
+    fsg = Scenario.load("fsg").controller_config()["gain_modes"]
+    assert [g["mode"] for g in fsg] == ["adaptive"] * 3 + ["fixed"] * 2
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ({"speed": 3}, "unknown key `speed`"),
+        ({"controller": "pid"}, "controller: expected one of"),
+        ({"duration": -1.0}, "duration: must be > 0"),
+        ({"duration": "long"}, "duration: expected a finite number"),
+        ({"seed": 1.5}, "seed: expected an integer"),
+        ({"config.tracking.kv": -4.0}, "config.tracking.kv"),
+        ({"config.nope": 1.0}, "config.nope"),
+        ({"config.preset": "fast"}, "config.preset"),
+        ({"scene.friction": -0.1}, "scene.friction: must be ≥ 0"),
+        ({"scene.gravity": 1.0}, "scene.gravity: unknown key"),
+        ({"scene.plate_size": [0.4, 0.4]}, "scene.plate_size: expected 3 finite numbers"),
+        ({"scene.tilt_compliance": "soft"}, "scene.tilt_compliance: expected one of"),
+        ({"sensor.cutoff_hz": 0.0}, "sensor.cutoff_hz: must be > 0"),
+        ({"sensor.bias": [1, 2]}, "sensor.bias: expected 6 finite numbers"),
+        ({"sensor.gain": 2.0}, "sensor.gain: unknown key"),
+        ({"reference.path": "square"}, "reference.path: expected one of"),
+        ({"plate": [{"t": 1.0, "height": 0.1}]}, "plate[0]: unknown key `height`"),
+        ({"plate": [{"z": 0.1}]}, "plate[0]: needs a time `t`"),
+        ({"plate": [{"t": 2.0}, {"t": 1.0}]}, "plate[1].t: keyframes must be in time order"),
+        ({"plate": [{"t": 1.0, "stiffness": 0.0}]}, "plate[0].stiffness: must be > 0"),
+        ({"plate": [{"t": 1.0, "z": "up"}]}, "plate[0].z: expected a finite number"),
+        ({"plate": [{"t": 1.0}, {"t": 1.1, "z": 0.01}]}, "plate[1].z: 0.1 m/s between t = 1 and 1.1 s; at most 0.05"),
+        ({"plate": [{"t": 1.0}, {"t": 1.0, "roll": 0.1}]}, "plate[1].roll: a jump"),
+        ({"obstacle": [{"size": [0.1, 0.1]}]}, "obstacle[0].size: expected 3 finite numbers"),
+        ({"obstacle": [{"size": [0.1, 0.1, -0.01]}]}, "obstacle[0].size: edge lengths must be > 0"),
+        (
+            {"obstacle": [{"size": [0.1, 0.1, 0.01], "path": [{"t": 0, "z": 1}]}]},
+            "obstacle[0].path[0]: unknown key `z`",
+        ),
+        ({"extends": "circle"}, "--set extends"),
+    ],
+)
+def test_bad_scenarios_are_rejected_naming_the_key(override, message):
+    with pytest.raises(ScenarioError) as e:
+        Scenario.load("circle", override)
+    assert message in str(e.value), str(e.value)
+
+
+def test_scenario_files_are_checked_too(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text('controller = "asmc"\n[scene]\nfriction = "high"\n')
+    with pytest.raises(ScenarioError, match=r"scene.friction: expected a finite number"):
+        Scenario.load(bad)
+    loop_a, loop_b = tmp_path / "a.toml", tmp_path / "b.toml"
+    loop_a.write_text('extends = "b"\n')
+    loop_b.write_text('extends = "a"\n')
+    with pytest.raises(ScenarioError, match="cycle"):
+        Scenario.load(loop_a)
+    (tmp_path / "broken.toml").write_text("duration = = 3\n")
+    with pytest.raises(ScenarioError, match="not valid TOML"):
+        Scenario.load(tmp_path / "broken.toml")
+    with pytest.raises(ScenarioError, match="no scenario named 'nope'"):
+        Scenario.load("nope")
+
+
+def test_a_new_experiment_is_a_file(tmp_path):
+    """No code: a file of one's own extending a shipped one, with events."""
+    f = tmp_path / "mine.toml"
+    f.write_text('extends = "circle"\ndescription = "mine"\nduration = 2.0\n[[plate]]\nt = 1.0\nz = 0.001\n')
+    s = Scenario.load(f)
+    assert (s.name, s.duration, s.plate) == ("mine", 2.0, [{"t": 1.0, "z": 0.001}])
+    assert s.config == Scenario.load("circle").config
+    assert run(s).faults == []
+
+
+def test_set_values_parse_as_toml():
+    assert parse_value("3") == 3 and parse_value("0.5") == 0.5 and parse_value("true") is True
+    assert parse_value("[1, 2.5]") == [1, 2.5] and parse_value('"x"') == "x" and parse_value("circle") == "circle"
+
+
+def test_a_cac_scenario_does_not_inherit_the_asmc_config():
+    s = Scenario.load("compare-cac")
+    assert s.controller == "cac" and s.config == {"preset": "paper"}
+    assert s.obstacle == Scenario.load("compare-asmc").obstacle
+
+
+def test_keyframes_interpolate_linearly_hold_at_the_ends_and_step_presence():
+    scene = Scene.build(SceneConfig(obstacles=((0.1, 0.2, 0.01),)))
+    tl = Timeline(
+        scene,
+        plate=[{"t": 1.0, "z": 0.0}, {"t": 3.0, "z": 0.002, "stiffness": 2000.0}],
+        obstacles=[[{"t": 0.0, "x": 0.1, "present": False}, {"t": 2.0, "x": 0.3, "present": True}]],
+    )
+    t = np.array([0.0, 1.0, 2.0, 3.0, 4.0])
+    pos, quat = tl.poses(t)
+    dz = pos[:, 0, 2] - scene.plate_origin[2]
+    assert dz == pytest.approx([0.0, 0.0, 0.001, 0.002, 0.002])
+    normal, tilt = tl.stiffness(t)
+    assert normal == pytest.approx([8600, 8600, 5300, 2000, 2000]) and tilt == pytest.approx([27.0] * 5)
+    assert tl.varies_stiffness
+    # Out (parked far below) until 2 s; in, at x = 0.3 of the plate frame, from then on.
+    assert np.all(pos[:2, 1, 2] < -1.0) and np.all(pos[2:, 1, 2] > -1.0)
+    assert pos[3, 1, 0] - pos[3, 0, 0] == pytest.approx(0.3)
+    assert np.allclose(np.linalg.norm(quat, axis=-1), 1.0)
+
+
+def test_plate_tilt_and_obstacle_yaw_follow_the_rpy_convention():
+    q = quaternion(np.array(0.1), np.array(-0.2), np.array(0.3))
+    c, s = np.cos, np.sin
+    rx = np.array([[1, 0, 0], [0, c(0.1), -s(0.1)], [0, s(0.1), c(0.1)]])
+    ry = np.array([[c(-0.2), 0, s(-0.2)], [0, 1, 0], [-s(-0.2), 0, c(-0.2)]])
+    rz = np.array([[c(0.3), -s(0.3), 0], [s(0.3), c(0.3), 0], [0, 0, 1]])
+    v = np.array([0.3, -0.5, 0.7])
+    assert rotate(q, v) == pytest.approx(rz @ ry @ rx @ v)
+    import mujoco
+
+    m = np.zeros(9)
+    mujoco.mju_quat2Mat(m, q)
+    assert m.reshape(3, 3) == pytest.approx(rz @ ry @ rx)
+
+
+def test_bad_keyframes_name_the_entry():
+    scene = Scene.build(SceneConfig())
+    with pytest.raises(EventError, match=r"obstacles: 1 paths for 0 obstacles"):
+        Timeline(scene, obstacles=[[]])
+
+
+def test_the_plate_moves_and_softens_as_scripted():
+    s = Scenario.load(
+        "circle",
+        {
+            "duration": 3.0,
+            "reference.path": "hold",
+            "plate": [{"t": 1.0}, {"t": 2.0, "z": 0.002, "stiffness": 4300.0}],
+        },
+    )
+    result = run(s)
+    tr = result.traces
+    assert result.faults == []
+    # Lifted 2 mm: the controller backs off and the tool rises with the plate.
+    rise = tr.pose[tr.t >= 2.8, 2].mean() - tr.pose[tr.t < 1.0, 2].mean()
+    assert rise == pytest.approx(0.002 + 15 / 8600 - 15 / 4300, abs=0.0006), rise
+    assert abs(tr.wrench[tr.t >= 2.8, 2].mean() + 15.0) < 1.5
+
+
+def test_an_obstacle_on_the_path_is_yielded_to_within_the_lateral_bound():
+    """§6.2 A for two laps: the tool meets the obstacle twice, the inequality
+    rows switch on, the lateral force stays near Fmax = 20 N (not the
+    kilonewtons a position controller would push) and tracking resumes."""
+    result = run(Scenario.load("obstacle-mid", {"duration": 20.0}))
+    m = result.metrics()
+    assert result.faults == []
+    assert m["active_phases"]["y"] >= 2, m  # tool y is base −x at γ = −π/2
+    assert m["max_abs_fy"] < 20.0 + 3.4, m
+    tr = result.traces
+    err = np.linalg.norm(tr.reference[:, :2] - tr.pose[:, :2], axis=1)
+    blocked = (tr.t % 10 > 4.0) & (tr.t % 10 < 6.0)  # the path runs into the obstacle (see the file)
+    assert err[blocked].max() > 0.008, "the obstacle never pushed the tool off the path"
+    assert err[(tr.t % 10 > 7.5) & (tr.t % 10 < 9.5)].max() < 0.004, "tracking did not resume"
+
+
+def test_on_the_circle_asmc_tracks_and_cac_yields_to_friction():
+    """The paper's §7.2 finding on the scene: the ASMC tracks the 80 mm
+    circle closely; the admittance controller treats friction as a soft
+    obstacle and lags. Both hold the force."""
+    metrics = {}
+    for controller, preset in (("asmc", "sawyer"), ("cac", "paper")):
+        s = Scenario.load("circle", {"duration": 20.0, "controller": controller, "config": {"preset": preset}})
+        result = run(s)
+        assert result.faults == []
+        metrics[controller] = result.metrics()
+    assert abs(metrics["asmc"]["fz_mean"] + 15.0) < 1.0, metrics["asmc"]
+    assert abs(metrics["cac"]["fz_mean"] + 15.0) < 0.2, metrics["cac"]
+    assert metrics["asmc"]["tracking_rms"] < 0.002, metrics["asmc"]
+    assert metrics["cac"]["tracking_rms"] > 5 * metrics["asmc"]["tracking_rms"], metrics
+    assert metrics["asmc"]["max_abs_fx"] < 20.0 and metrics["asmc"]["max_abs_fy"] < 20.0
+
+
+def test_runs_are_deterministic_for_a_seed():
+    s = Scenario.load("circle", {"duration": 2.0, "sensor.noise": 0.2, "seed": 7})
+    a, b = run(s), run(s)
+    c = run(Scenario.load("circle", {"duration": 2.0, "sensor.noise": 0.2, "seed": 8}))
+    assert np.array_equal(a.traces.wrench, b.traces.wrench) and np.array_equal(a.traces.pose, b.traces.pose)
+    assert not np.array_equal(a.traces.wrench, c.traces.wrench)
+
+
+def test_a_recorded_run_reads_back_and_reports_the_same_metrics(tmp_path):
+    from mcap.reader import make_reader
+
+    from asmc.sim.metrics import metrics
+    from asmc.sim.report import read
+
+    path = tmp_path / "run.mcap"
+    s = Scenario.load("dynamic", {"duration": 36.0})  # obstacle 0 slides in at 30–33 s
+    result = run(s, record=path, record_raw=True)
+    with path.open("rb") as f:
+        topics = [c.topic for _, c, _ in make_reader(f).iter_messages()]
+    ticks = len(result.traces.t)
+    assert topics.count("/wrench") == topics.count("/tf") == ticks == 1800
+    assert topics.count("/ft_sensor/raw") == 10 * ticks
+    assert topics.count("/scene") == ticks // 5
+    assert topics.count("/log") >= 3  # keyframes as events
+    saved = json.loads(result.metrics_path.read_text())
+    assert saved["scenario"] == "dynamic" and saved["faults"] == []
+    traces, limits, meta = read(path)
+    assert meta["scenario"] == "dynamic" and json.loads(meta["scenario_json"])["duration"] == 36.0
+    again = metrics(traces, limits)
+    for key, value in metrics(result.traces, result.limits).items():
+        assert again[key] == pytest.approx(value, rel=1e-12, abs=1e-12), key
+
+
+def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "asmc.sim.cli", *args], cwd=cwd, capture_output=True, text=True, check=False
+    )
+
+
+def test_the_command_line_lists_runs_and_reports(tmp_path):
+    listed = cli("list", cwd=tmp_path)
+    assert listed.returncode == 0
+    assert [line.split()[0] for line in listed.stdout.splitlines()] == names()
+    done = cli("run", "circle", "--out", "out", "--set", "duration=1", "--set", "scene.friction=0.2", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "force Fz" in done.stdout and "tracking" in done.stdout and "faults: none" in done.stdout
+    mcap, saved = tmp_path / "out" / "circle.mcap", tmp_path / "out" / "circle.json"
+    assert mcap.is_file() and json.loads(saved.read_text())["ticks"] == 50
+    shown = json.loads(cli("show", "circle", "--set", "scene.friction=0.2", cwd=tmp_path).stdout)
+    assert shown["scene"]["friction"] == 0.2
+    report = cli("report", str(mcap), "--json", cwd=tmp_path)
+    assert report.returncode == 0, report.stderr
+    assert json.loads(report.stdout)["fz_error_rms"] == pytest.approx(json.loads(saved.read_text())["fz_error_rms"])
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("run", "nope"), "no scenario named 'nope'"),
+        (("run", "circle", "--set", "scene.frction=0.2"), "scene.frction: unknown key"),
+        (("run", "circle", "--set", "duration"), "expected KEY=VALUE"),
+        (("report", "missing.mcap"), "missing.mcap: no such file"),
+    ],
+)
+def test_the_command_line_rejects_bad_input_with_status_2(tmp_path, args, message):
+    done = cli(*args, cwd=tmp_path)
+    assert done.returncode == 2 and message in done.stderr, done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_a_faulted_run_exits_1_and_keeps_its_log(tmp_path):
+    # A singular-value floor above the Sawyer's: the controller stops the arm
+    # at its first tick (asmc.ControlFault), the run ends cleanly.
+    done = cli("run", "circle", "--out", ".", "--set", "config.safety.min_singular_value=5", cwd=tmp_path)
+    assert done.returncode == 1, done.stdout + done.stderr
+    assert "level 1 is singular" in done.stdout and "Traceback" not in done.stderr
+    saved = json.loads((tmp_path / "circle.json").read_text())
+    assert saved["ticks"] == 0 and "singular" in saved["faults"][0]
+    report = cli("report", "circle.mcap", cwd=tmp_path)
+    assert report.returncode == 1 and "level 1 is singular" in report.stdout, report.stdout + report.stderr
