@@ -273,6 +273,7 @@ def test_the_command_line_lists_runs_and_reports(tmp_path):
     done = cli("run", "circle", "--out", "out", "--set", "duration=1", "--set", "scene.friction=0.2", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     assert "force Fz" in done.stdout and "tracking" in done.stdout and "faults: none" in done.stdout
+    assert "friction: 0.2 (set on tool, pad, plate)" in done.stdout
     mcap, saved = tmp_path / "out" / "circle.mcap", tmp_path / "out" / "circle.json"
     assert mcap.is_file() and json.loads(saved.read_text())["ticks"] == 50
     shown = json.loads(cli("show", "circle", "--set", "scene.friction=0.2", cwd=tmp_path).stdout)

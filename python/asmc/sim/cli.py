@@ -140,7 +140,11 @@ def _report(path: str, as_json: bool) -> int:
     except ReportError as e:
         print(f"asmc-sim: {e}", file=sys.stderr)
         return 2
-    m = metrics(traces, limits) | {"scenario": meta.get("scenario", ""), "controller": meta.get("controller", "")}
+    m = metrics(traces, limits) | {
+        "scenario": meta.get("scenario", ""),
+        "controller": meta.get("controller", ""),
+        "friction": json.loads(meta.get("friction_json", "{}")),
+    }
     if as_json:
         print(json.dumps(m, indent=2))
     else:

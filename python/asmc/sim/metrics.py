@@ -119,6 +119,9 @@ def summary(m: dict[str, Any], title: str = "") -> str:
             "  final W̄: " + " ".join(f"{r} {v:.4g}" for r, v in w.items()),
             "  final W̄u⁺: " + " ".join(f"{r} {v:.4g}" for r, v in g.items()),
         ]
+    if m.get("friction"):
+        values = sorted(set(m["friction"].values()))
+        lines.append(f"  friction: {', '.join(f'{v:g}' for v in values)} (set on {', '.join(m['friction'])})")
     if "wall_time" in m:
         lines.append(f"  wall time {m['wall_time']:.2f} s ({m['real_time_factor']:.0f}× real time)")
     faults = m.get("faults", [])

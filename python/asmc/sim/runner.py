@@ -64,7 +64,8 @@ class Result:
     #: The MCAP log and the metrics JSON beside it, if recorded.
     mcap: Path | None = None
     metrics_path: Path | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
+    #: Sliding friction per contact geom, as MuJoCo will combine them.
+    friction: dict[str, float] = field(default_factory=dict)
 
     @property
     def faults(self) -> list[str]:
@@ -76,6 +77,7 @@ class Result:
         m["real_time_factor"] = m.get("duration", 0.0) / self.wall_time if self.wall_time > 0 else 0.0
         m["scenario"] = self.scenario.name
         m["controller"] = self.scenario.controller
+        m["friction"] = self.friction
         return m
 
 
@@ -140,7 +142,8 @@ def run(
     mcap_path = Path(record) if record is not None else None
     if mcap_path is not None:
         mcap_path.parent.mkdir(parents=True, exist_ok=True)
-        rec = asmc.Recorder(str(mcap_path), _metadata(s, cfg, limits), chain=chain)
+        meta = _metadata(s, cfg, limits) | {"friction_json": json.dumps(scene.contact_friction())}
+        rec = asmc.Recorder(str(mcap_path), meta, chain=chain)
     events = _events(s)
     done = 0
     every = max(ticks // 100, 1)
@@ -192,7 +195,7 @@ def run(
             rec.close()
         scene.close()
     tr = _truncate(tr, done)
-    result = Result(s, tr, limits, wall, mcap=mcap_path)
+    result = Result(s, tr, limits, wall, mcap=mcap_path, friction=scene.contact_friction())
     if mcap_path is not None:
         result.metrics_path = mcap_path.with_suffix(".json")
         result.metrics_path.write_text(json.dumps(result.metrics(), indent=2) + "\n")
