@@ -261,15 +261,7 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
         hx, hy, hz = box.size
         face = box.pos[2] + hz
         pad = tool.add_body(name="pad", pos=[0, 0, face])
-        for name, axis in (("pad_rx", [1, 0, 0]), ("pad_ry", [0, 1, 0])):
-            pad.add_joint(
-                name=name,
-                type=mujoco.mjtJoint.mjJNT_HINGE,
-                axis=axis,
-                stiffness=c.tilt_stiffness,
-                damping=c.tilt_damping,
-                armature=c.pad_armature,
-            )
+        _springs(pad, "pad_r", mujoco.mjtJoint.mjJNT_HINGE, "xy", c.tilt_stiffness, c.tilt_damping, c.pad_armature)
         pad.add_geom(
             name="pad",
             type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -323,22 +315,9 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
     base = spec.worldbody.add_body(name="plate_base", mocap=True, pos=base_pos)
     plate = base.add_body(name="plate")
     plate.gravcomp = 1.0
-    plate.add_joint(
-        name="plate_z",
-        type=mujoco.mjtJoint.mjJNT_SLIDE,
-        axis=[0, 0, 1],
-        stiffness=c.plate_stiffness,
-        damping=c.plate_damping,
-    )
+    _springs(plate, "plate_", mujoco.mjtJoint.mjJNT_SLIDE, "z", c.plate_stiffness, c.plate_damping)
     if c.tilt_compliance == "plate":
-        for name, axis in (("plate_rx", [1, 0, 0]), ("plate_ry", [0, 1, 0])):
-            plate.add_joint(
-                name=name,
-                type=mujoco.mjtJoint.mjJNT_HINGE,
-                axis=axis,
-                stiffness=c.tilt_stiffness,
-                damping=c.tilt_damping,
-            )
+        _springs(plate, "plate_r", mujoco.mjtJoint.mjJNT_HINGE, "xy", c.tilt_stiffness, c.tilt_damping)
     plate.add_geom(
         name="plate",
         type=mujoco.mjtGeom.mjGEOM_BOX,
@@ -356,14 +335,7 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
         handle = spec.worldbody.add_body(name=f"obstacle{i}_handle", mocap=True, pos=PARKED.tolist())
         body = handle.add_body(name=f"obstacle{i}")
         body.gravcomp = 1.0
-        for axis_name, axis in (("x", [1, 0, 0]), ("y", [0, 1, 0])):
-            body.add_joint(
-                name=f"obstacle{i}_{axis_name}",
-                type=mujoco.mjtJoint.mjJNT_SLIDE,
-                axis=axis,
-                stiffness=c.obstacle_stiffness,
-                damping=c.obstacle_damping,
-            )
+        _springs(body, f"obstacle{i}_", mujoco.mjtJoint.mjJNT_SLIDE, "xy", c.obstacle_stiffness, c.obstacle_damping)
         sx, sy, sz = size
         body.add_geom(
             name=f"obstacle{i}",
@@ -380,6 +352,20 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
             rgba=[0.9, 0.5, 0.2, 0.8],
         )
     return spec.compile()
+
+
+def _springs(body, prefix: str, kind, axes: str, stiffness: float, damping: float, armature: float = 0.0) -> None:
+    """Spring joints of one kind on `body`, one per axis in `axes` (of
+    "xyz"), named prefix + axis: ``plate_z``, ``pad_rx``, ``obstacle0_x``."""
+    for a in axes:
+        body.add_joint(
+            name=prefix + a,
+            type=kind,
+            axis=[float(a == "x"), float(a == "y"), float(a == "z")],
+            stiffness=stiffness,
+            damping=damping,
+            armature=armature,
+        )
 
 
 class ForceTorqueSensor:
