@@ -73,6 +73,26 @@ fn three_levels(c: &mut Criterion) {
             black_box(h.solution())
         })
     });
+    // Where the time goes: the first level alone, the first two.
+    g.bench_function("fast_level1_only", |b| {
+        b.iter(|| {
+            i = (i + 1) % ps.len();
+            let p = &ps[i];
+            h.reset();
+            let _ = h.add_task(black_box(&p.a1), black_box(&p.b1), p.mask1);
+            black_box(h.solution())
+        })
+    });
+    g.bench_function("fast_levels_1_2", |b| {
+        b.iter(|| {
+            i = (i + 1) % ps.len();
+            let p = &ps[i];
+            h.reset();
+            let _ = h.add_task(black_box(&p.a1), black_box(&p.b1), p.mask1);
+            let _ = h.add_task(black_box(&p.a2), black_box(&p.b2), asmc_core::RowMask::ALL);
+            black_box(h.solution())
+        })
+    });
     // Level 2 on the rows x, y, γ of J only (z, α, β belong to level 1; the
     // controller may select rows this way, which leaves level 3 one degree
     // of freedom instead of none).

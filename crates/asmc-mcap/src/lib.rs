@@ -6,6 +6,11 @@
 //! time ([`Recorder::flush_interval`]), so a process killed mid-run leaves
 //! a file that a streaming MCAP reader reads up to the last complete chunk.
 //!
+//! [`Recorder`] writes on the caller's thread; [`BackgroundRecorder`] takes
+//! the same calls, copies their data into a queue and encodes, compresses
+//! and writes on its own thread — for a control loop (or a simulation) that
+//! must not wait for the disk.
+//!
 //! # Topics
 //!
 //! | topic | schema | content |
