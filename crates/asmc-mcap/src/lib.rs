@@ -45,7 +45,7 @@ use serde_json::{Value, json};
 
 mod background;
 
-pub use background::BackgroundRecorder;
+pub use background::{BATCH, BackgroundRecorder};
 pub use mcap::McapError;
 
 /// Errors of the recorder (the MCAP writer's, with I/O).
