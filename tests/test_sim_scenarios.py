@@ -30,6 +30,12 @@ def test_every_shipped_scenario_loads_and_every_experiment_has_one():
     assert len(names()) == len(list(SCENARIOS.glob("*.toml")))
 
 
+def test_the_readme_lists_every_shipped_scenario():
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    missing = [n for n in names() if f"| `{n}` |" not in readme]
+    assert missing == [], f"README's scenario table lacks {missing}"
+
+
 @pytest.mark.parametrize("name", names())
 def test_every_scenario_runs_a_short_while(name):
     result = run(Scenario.load(name, {"duration": 0.4}))
