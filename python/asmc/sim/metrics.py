@@ -75,7 +75,7 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
     xy = np.linalg.norm(tr.reference[keep, :2] - tr.pose[keep, :2], axis=1)
     return {
         "ticks": n,
-        "duration": float(tr.t[-1] + (tr.t[1] - tr.t[0] if n > 1 else 0.0)),
+        "duration": round(float(tr.t[-1] + (tr.t[1] - tr.t[0] if n > 1 else 0.0)), 9),
         "fz_mean": float(tr.wrench[keep, 2].mean()),
         "fz_error_rms": float(np.sqrt(np.mean(fz_err**2))),
         "fz_error_peak": float(np.abs(fz_err).max()),
