@@ -188,6 +188,13 @@ def test_scene_and_raw_sensor_topics(tmp_path):
         rec.scene(0.0, [plate])
         for i in range(10):
             rec.raw_wrench(0.002 * i, np.array([0.0, 0.0, -15.0 - i, 0.0, 0.0, 0.0]))
+        block = np.zeros((5, 6))
+        block[:, 2] = -25.0 - np.arange(5)
+        rec.raw_wrenches(0.02, 0.002, block)  # 5 more at 0.020 … 0.028 s
+        with pytest.raises(ValueError, match=r"wrenches: expected shape \(n, 6\)"):
+            rec.raw_wrenches(0.03, 0.002, np.zeros((3, 5)))
+        with pytest.raises(ValueError, match="dt > 0"):
+            rec.raw_wrenches(0.03, 0.0, block)
         with pytest.raises(ValueError, match="size"):
             rec.scene(0.1, [("bad", np.zeros(3), np.eye(3), np.zeros(2), (1.0, 1.0, 1.0, 1.0))])
     with path.open("rb") as f:
@@ -200,4 +207,4 @@ def test_scene_and_raw_sensor_topics(tmp_path):
     assert cube["size"] == {"x": 0.4, "y": 0.4, "z": 0.003}
     assert cube["pose"]["orientation"]["w"] == 1.0
     raw = [m["fz"] for n, t, m in msgs if t == "/ft_sensor/raw"]
-    assert raw == [-15.0 - i for i in range(10)]
+    assert raw == [-15.0 - i for i in range(10)] + [-25.0 - i for i in range(5)]

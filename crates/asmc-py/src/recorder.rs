@@ -129,6 +129,28 @@ impl Recorder {
         self.open()?.record_raw_wrench(time, &w).map_err(io)
     }
 
+    /// `/ft_sensor/raw` for several readings at once: row `i` of `wrenches`
+    /// (n × 6) at `time + i dt`, e.g. every physics step of one tick.
+    fn raw_wrenches(&mut self, time: f64, dt: f64, wrenches: &Bound<'_, PyAny>) -> PyResult<()> {
+        if !(time.is_finite() && dt.is_finite() && dt > 0.0) {
+            return Err(PyValueError::new_err(format!(
+                "time and dt: finite, dt > 0, not {time} and {dt}"
+            )));
+        }
+        let (rows, cols, data) = crate::arrays::matrix_any(wrenches, "wrenches")?;
+        if cols != 6 {
+            return Err(PyValueError::new_err(format!(
+                "wrenches: expected shape (n, 6), got ({rows}, {cols})"
+            )));
+        }
+        let rec = self.open()?;
+        for (i, w) in data.chunks_exact(6).enumerate() {
+            rec.record_raw_wrench(time + i as f64 * dt, &nalgebra::Vector6::from_row_slice(w))
+                .map_err(io)?;
+        }
+        Ok(())
+    }
+
     /// A `/log` message; `level` is "debug", "info", "warning" or "error".
     fn log(&mut self, time: f64, level: &str, message: &str) -> PyResult<()> {
         let level = match level {

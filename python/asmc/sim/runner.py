@@ -185,8 +185,7 @@ def run(
             scene.advance(command, rows[k : k + steps], sd)
             w = sensor.update_block(sd, raw)
             if rec and raw is not None:
-                for i in range(steps):
-                    rec.raw_wrench(t + (i + 1) * scene.config.timestep, raw[i])
+                rec.raw_wrenches(t + scene.config.timestep, scene.config.timestep, raw)
             if progress and (tick + 1) % every == 0:
                 progress((tick + 1) / ticks)
     finally:
