@@ -352,3 +352,18 @@ def test_a_faulted_run_exits_1_and_keeps_its_log(tmp_path):
     assert saved["ticks"] == 0 and "singular" in saved["faults"][0]
     report = cli("report", "circle.mcap", cwd=tmp_path)
     assert report.returncode == 1 and "level 1 is singular" in report.stdout, report.stdout + report.stderr
+
+
+def test_a_run_that_dies_keeps_its_log_and_says_why(tmp_path):
+    from asmc.sim.report import read
+
+    def interrupt(fraction: float) -> None:
+        if fraction >= 0.5:
+            raise KeyboardInterrupt
+
+    path = tmp_path / "run.mcap"
+    with pytest.raises(KeyboardInterrupt):
+        run(Scenario.load("circle", {"duration": 2.0}), record=path, progress=interrupt)
+    traces, _, meta = read(path)  # a complete file, closed on the way out
+    assert meta["scenario"] == "circle" and len(traces.t) == 50
+    assert traces.faults == ["t = 1.00 s: run aborted: KeyboardInterrupt: "]

@@ -188,6 +188,10 @@ def run(
                 rec.raw_wrenches(t + scene.config.timestep, scene.config.timestep, raw)
             if progress and (tick + 1) % every == 0:
                 progress((tick + 1) / ticks)
+    except BaseException as e:  # Ctrl-C, a bug: the log says why it ends here
+        if rec:
+            rec.log(done * ts, "error", f"run aborted: {type(e).__name__}: {e}")
+        raise
     finally:
         wall = time.perf_counter() - start
         if rec:
