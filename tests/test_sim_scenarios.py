@@ -321,7 +321,9 @@ def test_the_command_line_lists_runs_and_reports(tmp_path):
     mcap, saved = tmp_path / "out" / "circle.mcap", tmp_path / "out" / "circle.json"
     assert mcap.is_file() and json.loads(saved.read_text())["ticks"] == 50
     shown = json.loads(cli("show", "circle", "--set", "scene.friction=0.2", cwd=tmp_path).stdout)
-    assert shown["scene"]["friction"] == 0.2
+    assert shown["scene"]["friction"] == 0.2 and shown["resolved"]["scene_config"]["friction"] == 0.2
+    assert shown["resolved"]["controller_config"]["rate_filter_hz"] == 10.0  # circle.toml's
+    assert shown["resolved"]["controller_config"]["weights"] == [0.33, 0.3, 0.3, 0.069, 0.069]  # the preset's
     report = cli("report", str(mcap), "--json", cwd=tmp_path)
     assert report.returncode == 0, report.stderr
     assert json.loads(report.stdout)["fz_error_rms"] == pytest.approx(json.loads(saved.read_text())["fz_error_rms"])

@@ -28,7 +28,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="asmc-sim", description="The paper's experiments on the MuJoCo Sawyer.")
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("list", help="the shipped scenarios")
-    show = sub.add_parser("show", help="a scenario as resolved, with its overrides (JSON)")
+    show = sub.add_parser("show", help="a scenario as resolved, with its overrides and the full configs (JSON)")
     show.add_argument("name", help="a scenario name or a .toml file")
     show.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a key")
     run = sub.add_parser("run", help="run a scenario")
@@ -53,7 +53,11 @@ def main(argv: list[str] | None = None) -> int:
             return _list()
         if args.command == "show":
             s = Scenario.load(args.name, _overrides(args.set))
-            print(json.dumps({"name": s.name, **s.to_dict()}, indent=2))
+            resolved = {
+                "controller_config": s.controller_config().to_dict(),
+                "scene_config": _jsonable(s.scene_config()),
+            }
+            print(json.dumps({"name": s.name, **s.to_dict(), "resolved": resolved}, indent=2))
             return 0
         if args.command == "run":
             return _run(args)
@@ -61,6 +65,13 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as e:
         print(f"asmc-sim: {e}", file=sys.stderr)
         return 2
+
+
+def _jsonable(config: Any) -> dict[str, Any]:
+    """A dataclass as plain JSON values (tuples as lists)."""
+    import dataclasses
+
+    return json.loads(json.dumps(dataclasses.asdict(config), default=float))
 
 
 def _overrides(pairs: list[str]) -> dict[str, Any]:
