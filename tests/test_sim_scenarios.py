@@ -300,8 +300,10 @@ def test_a_recorded_run_reads_back_and_reports_the_same_metrics(tmp_path):
     traces, limits, meta = read(path)
     assert meta["scenario"] == "dynamic" and json.loads(meta["scenario_json"])["duration"] == 36.0
     again = metrics(traces, limits)
-    for key, value in metrics(result.traces, result.limits).items():
-        assert again[key] == pytest.approx(value, rel=1e-12, abs=1e-12), key
+    here = metrics(result.traces, result.limits)
+    assert set(here) - set(again) == {"true_fz_mean", "true_fz_error_rms"}  # ground truth is not logged
+    for key, value in again.items():
+        assert here[key] == pytest.approx(value, rel=1e-12, abs=1e-12), key
 
 
 def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
@@ -369,3 +371,11 @@ def test_a_run_that_dies_keeps_its_log_and_says_why(tmp_path):
     traces, _, meta = read(path)  # a complete file, closed on the way out
     assert meta["scenario"] == "circle" and len(traces.t) == 50
     assert traces.faults == ["t = 1.00 s: run aborted: KeyboardInterrupt: "]
+
+
+def test_metrics_keep_the_noise_free_force_beside_the_measured_one():
+    """A sensor with a +1 N bias in Fz: the controller holds what it reads,
+    so the true force is 1 N deeper — the metrics show both."""
+    m = run(Scenario.load("circle", {"duration": 5.0, "sensor.bias": [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]})).metrics()
+    assert m["true_fz_mean"] - m["fz_mean"] == pytest.approx(-1.0, abs=0.1)  # and the filter's lag
+    assert abs(m["fz_mean"] + 15.0) < 1.0

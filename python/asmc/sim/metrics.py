@@ -32,6 +32,9 @@ class Traces:
     faults: list[str] = field(default_factory=list)
     #: Joint velocity commands sent each tick, rad/s (runs in memory only).
     command: np.ndarray | None = None
+    #: The wrench as a perfect sensor would read it at the tick (no noise,
+    #: bias or filter; runs in memory only): ground truth beside `wrench`.
+    true_wrench: np.ndarray | None = None
 
     @classmethod
     def empty(cls) -> Traces:
@@ -91,7 +94,15 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
         "active_fraction": {r: float(tr.active[:, i].mean()) for i, r in enumerate(ROWS) if i >= 3},
         "active_phases": {r: phases(tr.active[:, i]) for i, r in enumerate(ROWS) if i >= 3},
         "faults": list(tr.faults),
-    }
+    } | _truth(tr, keep, limits)
+
+
+def _truth(tr: Traces, keep: np.ndarray, limits: Limits) -> dict[str, float]:
+    """Force figures from the noise-free sensor, when the run kept them."""
+    if tr.true_wrench is None:
+        return {}
+    err = tr.true_wrench[keep, 2] - limits.fz_ref
+    return {"true_fz_mean": float(tr.true_wrench[keep, 2].mean()), "true_fz_error_rms": float(np.sqrt(np.mean(err**2)))}
 
 
 def summary(m: dict[str, Any], title: str = "") -> str:
@@ -103,7 +114,12 @@ def summary(m: dict[str, Any], title: str = "") -> str:
     lines = [
         title,
         f"  ticks {m['ticks']} ({m['duration']:.1f} s)",
-        f"  force Fz: mean {m['fz_mean']:.2f} N, error RMS {m['fz_error_rms']:.2f} N, peak {m['fz_error_peak']:.2f} N",
+        f"  force Fz: mean {m['fz_mean']:.2f} N, error RMS {m['fz_error_rms']:.2f} N, peak {m['fz_error_peak']:.2f} N"
+        + (
+            f" (noise-free sensor: mean {m['true_fz_mean']:.2f} N, RMS {m['true_fz_error_rms']:.2f} N)"
+            if "true_fz_mean" in m and abs(m["true_fz_mean"] - m["fz_mean"]) > 0.05
+            else ""
+        ),
         f"  lateral: max |Fx| {m['max_abs_fx']:.2f} N (limit {m['fx_max']:g}),"
         f" max |Fy| {m['max_abs_fy']:.2f} N (limit {m['fy_max']:g})",
         f"  tracking (xy): RMS {1e3 * m['tracking_rms']:.2f} mm, peak {1e3 * m['tracking_peak']:.2f} mm",

@@ -124,6 +124,7 @@ def run(
     settle_rows = timeline.controls(-SETTLE_STEPS * scene.config.timestep, SETTLE_STEPS)
     scene.advance(np.zeros(7), settle_rows, np.empty((SETTLE_STEPS, scene.model.nsensordata)))
     w = sensor.update()
+    first_truth = sensor.raw()
     p0 = chain.kinematics(scene.q).pose_vector
     reference = reference_path(s.reference, p0)
 
@@ -137,7 +138,10 @@ def run(
         sigma=np.zeros((ticks, len(ROWS))),
         active=np.zeros((ticks, len(ROWS)), dtype=bool),
         command=(commands := np.zeros((ticks, 7))),
+        true_wrench=(truth := np.zeros((ticks, 6))),
     )
+    if ticks:
+        truth[0] = first_truth
     rec = None
     mcap_path = Path(record) if record is not None else None
     if mcap_path is not None:
@@ -184,6 +188,8 @@ def run(
             k = (tick % CHUNK_TICKS) * steps
             scene.advance(command, rows[k : k + steps], sd)
             w = sensor.update_block(sd, raw)
+            if tick + 1 < ticks:
+                truth[tick + 1] = sensor.convert(sd[-1])
             if rec and raw is not None:
                 rec.raw_wrenches(t + scene.config.timestep, scene.config.timestep, raw)
             if progress and (tick + 1) % every == 0:
@@ -209,8 +215,9 @@ def _truncate(tr: Traces, n: int) -> Traces:
     """The first `n` ticks (a fault ends a run early)."""
     return Traces(
         **{
-            f.name: (getattr(tr, f.name) if f.name == "faults" else getattr(tr, f.name)[:n])
+            f.name: (v if f.name == "faults" or v is None else v[:n])
             for f in dataclasses.fields(tr)
+            for v in (getattr(tr, f.name),)
         }
     )
 
