@@ -73,6 +73,7 @@ def test_paper_series_differ_only_where_they_should():
         ({"config.nope": 1.0}, "config.nope"),
         ({"config.preset": "fast"}, "config.preset"),
         ({"scene.friction": -0.1}, "scene.friction: must be ≥ 0"),
+        ({"scene.timestep": 0.003}, "scene.timestep: 0.003 s must divide the controller period 0.02 s"),
         ({"scene.gravity": 1.0}, "scene.gravity: unknown key"),
         ({"scene.plate_size": [0.4, 0.4]}, "scene.plate_size: expected 3 finite numbers"),
         ({"scene.tilt_compliance": "soft"}, "scene.tilt_compliance: expected one of"),

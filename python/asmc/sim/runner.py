@@ -111,9 +111,7 @@ def run(
     chain = asmc.Chain.from_urdf(scene.config.urdf, "right_arm_base_link", "tool_tip")
     ctl = asmc.Asmc(chain, cfg) if isinstance(cfg, asmc.AsmcConfig) else asmc.Admittance(chain, cfg)
     ts = float(cfg["ts"])
-    steps = round(ts / scene.config.timestep)
-    if steps < 1 or abs(steps * scene.config.timestep - ts) > 1e-9:
-        raise ValueError(f"scene.timestep {scene.config.timestep} s must divide the controller period {ts} s")
+    steps = round(ts / scene.config.timestep)  # a whole number: Scenario.validate checks it
     limits = limits_of(s, cfg)
     ticks = round(s.duration / ts)
 

@@ -149,8 +149,10 @@ class Scenario:
     def validate(self) -> None:
         """Check everything by building it once (scene excepted: compiling
         it is left to :meth:`build`); raises :class:`ScenarioError`."""
-        self.controller_config()
-        self.scene_config()
+        ts = float(self.controller_config()["ts"])
+        dt = self.scene_config().timestep
+        if abs(round(ts / dt) * dt - ts) > 1e-9 or round(ts / dt) < 1:
+            raise ScenarioError(f"scene.timestep: {dt} s must divide the controller period {ts} s")
         unknown = sorted(set(self.sensor) - set(_SENSOR))
         if unknown:
             raise ScenarioError(f"sensor.{unknown[0]}: unknown key (known: {', '.join(_SENSOR)})")
