@@ -62,37 +62,24 @@ fn three_levels(c: &mut Criterion) {
     let mut g = c.benchmark_group("hierarchy_3_levels");
     let mut h = Hierarchy::<7>::new(DEFAULT_TOLERANCE).expect("tolerance");
     let mut i = 0usize;
-    g.bench_function("fast", |b| {
-        b.iter(|| {
-            i = (i + 1) % ps.len();
-            let p = &ps[i];
-            h.reset();
-            let _ = h.add_task(black_box(&p.a1), black_box(&p.b1), p.mask1);
-            let _ = h.add_task(black_box(&p.a2), black_box(&p.b2), asmc_core::RowMask::ALL);
-            let _ = h.add_identity_task(black_box(&p.b3));
-            black_box(h.solution())
-        })
-    });
-    // Where the time goes: the first level alone, the first two.
-    g.bench_function("fast_level1_only", |b| {
-        b.iter(|| {
-            i = (i + 1) % ps.len();
-            let p = &ps[i];
-            h.reset();
-            let _ = h.add_task(black_box(&p.a1), black_box(&p.b1), p.mask1);
-            black_box(h.solution())
-        })
-    });
-    g.bench_function("fast_levels_1_2", |b| {
-        b.iter(|| {
-            i = (i + 1) % ps.len();
-            let p = &ps[i];
-            h.reset();
-            let _ = h.add_task(black_box(&p.a1), black_box(&p.b1), p.mask1);
-            let _ = h.add_task(black_box(&p.a2), black_box(&p.b2), asmc_core::RowMask::ALL);
-            black_box(h.solution())
-        })
-    });
+    // All three levels, and where the time goes: the first level alone, the first two.
+    for (name, levels) in [("fast", 3), ("fast_level1_only", 1), ("fast_levels_1_2", 2)] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) % ps.len();
+                let p = &ps[i];
+                h.reset();
+                let _ = h.add_task(black_box(&p.a1), black_box(&p.b1), p.mask1);
+                if levels >= 2 {
+                    let _ = h.add_task(black_box(&p.a2), black_box(&p.b2), asmc_core::RowMask::ALL);
+                }
+                if levels >= 3 {
+                    let _ = h.add_identity_task(black_box(&p.b3));
+                }
+                black_box(h.solution())
+            })
+        });
+    }
     // Level 2 on the rows x, y, γ of J only (z, α, β belong to level 1; the
     // controller may select rows this way, which leaves level 3 one degree
     // of freedom instead of none).
