@@ -202,6 +202,17 @@ def test_servo_torques_are_limited_to_the_urdf_efforts():
     assert np.all(peak > 0.99 * EFFORTS), f"not saturated: {peak}"
 
 
+def test_joint_dynamics_are_the_sawyers():
+    """Damping, rotor inertia and dry friction per joint as the MuJoCo
+    Menagerie models the Sawyer (the URDF's <dynamics>, armature 1.0)."""
+    m = Scene.build().model
+    assert np.allclose(m.dof_damping[:7], 0.1)
+    assert np.allclose(m.dof_armature[:7], 1.0)
+    assert np.allclose(m.dof_frictionloss[:7], [0.3, 0.3, 0.3, 0.3, 0.1, 0.1, 0.1])
+    assert m.opt.timestep == 0.002
+    assert np.all(m.body_gravcomp[1 : m.body("tool").id + 1] == 1.0)  # the arm holds itself up
+
+
 def test_friction_is_set_on_every_contact_geom():
     scene = Scene.build(SceneConfig(friction=0.25, obstacles=OBSTACLE_SIZES))
     friction = scene.contact_friction()
