@@ -89,6 +89,8 @@ def test_paper_series_differ_only_where_they_should():
         ({"plate": [{"t": 1.0}, {"t": 1.1, "z": 0.01}]}, "plate[1].z: 0.1 m/s between t = 1 and 1.1 s; at most 0.05"),
         ({"plate": [{"t": 1.0}, {"t": 1.0, "roll": 0.1}]}, "plate[1].roll: a jump"),
         ({"obstacle": [{"size": [0.1, 0.1]}]}, "obstacle[0].size: expected 3 finite numbers"),
+        ({"obstacle": [{"path": []}]}, "obstacle[0].size: expected 3 finite numbers, got None"),
+        ({"obstacle": [3]}, "obstacle[0]: expected a table"),
         ({"obstacle": [{"size": [0.1, 0.1, -0.01]}]}, "obstacle[0].size: edge lengths must be > 0"),
         (
             {"obstacle": [{"size": [0.1, 0.1, 0.01], "path": [{"t": 0, "z": 1}]}]},

@@ -149,6 +149,18 @@ class Scenario:
     def validate(self) -> None:
         """Check everything by building it once (scene excepted: compiling
         it is left to :meth:`build`); raises :class:`ScenarioError`."""
+        for i, o in enumerate(self.obstacle):
+            where = f"obstacle[{i}]"
+            if not isinstance(o, Mapping):
+                raise ScenarioError(f"{where}: expected a table with `size` and `path`")
+            unknown = sorted(set(o) - {"size", "path"})
+            if unknown:
+                raise ScenarioError(f"{where}.{unknown[0]}: unknown key (known: size, path)")
+            size = _vector(o, "size", 3, where=f"{where}.")
+            if min(size) <= 0:
+                raise ScenarioError(f"{where}.size: edge lengths must be > 0, got {size}")
+            if not isinstance(o.get("path", []), list):
+                raise ScenarioError(f"{where}.path: expected a list of keyframes")
         ts = float(self.controller_config()["ts"])
         dt = self.scene_config().timestep
         if abs(round(ts / dt) * dt - ts) > 1e-9 or round(ts / dt) < 1:
@@ -166,18 +178,6 @@ class Scenario:
         _number(self.reference, "radius", 0.08, minimum=0.0, where="reference.")
         _number(self.reference, "period", 10.0, positive=True, where="reference.")
         _number(self.reference, "start", 0.0, minimum=0.0, where="reference.")
-        for i, o in enumerate(self.obstacle):
-            where = f"obstacle[{i}]"
-            if not isinstance(o, Mapping):
-                raise ScenarioError(f"{where}: expected a table with `size` and `path`")
-            unknown = sorted(set(o) - {"size", "path"})
-            if unknown:
-                raise ScenarioError(f"{where}.{unknown[0]}: unknown key (known: size, path)")
-            size = _vector(o, "size", 3, where=f"{where}.")
-            if min(size) <= 0:
-                raise ScenarioError(f"{where}.size: edge lengths must be > 0, got {size}")
-            if not isinstance(o.get("path", []), list):
-                raise ScenarioError(f"{where}.path: expected a list of keyframes")
         try:  # keyframes, against a stand-in scene with the right sizes
             Timeline(_Placeholder(self.scene_config()), self.plate, [o.get("path", []) for o in self.obstacle])  # type: ignore[arg-type]
         except EventError as e:
