@@ -8,12 +8,15 @@
 //! Nᵢ = Nᵢ₋₁ (I − (Aᵢ Nᵢ₋₁)† (Aᵢ Nᵢ₋₁)),   q̈₀ = 0, N₀ = I       (8)
 //! ```
 //!
-//! [`Hierarchy`] computes exactly this, but through an orthonormal basis `Z`
-//! of the common null space (`Nᵢ = Z Zᵀ`), so each level decomposes only the
-//! small matrix `Aᵢ Z` and level 3 of the paper (`A₃ = I`) needs no
-//! decomposition at all (`N₂† = N₂`). Its answers are tested against
-//! the `reference` module (with the `std` feature), a literal
-//! implementation of (7)–(8).
+//! [`Hierarchy`] computes exactly this, but keeps an orthonormal basis `Z`
+//! of the common null space (`Nᵢ = Z Zᵀ`) implicitly, as the Householder
+//! reflectors of one growing orthogonal matrix `Q` (its columns beyond the
+//! directions used so far are `Z`): each level transforms its rows with
+//! `Qᵀ`, factors only the small block `Aᵢ Z` and appends the reflectors of
+//! the directions it uses; level 3 of the paper (`A₃ = I`) needs no
+//! factorization at all (`N₂† = N₂`). Its answers are tested against the
+//! `reference` module (with the `std` feature), a literal implementation
+//! of (7)–(8).
 //!
 //! **Tolerance.** Singular values `≤ τ` count as zero, with `τ` *absolute*
 //! (in the units of the task matrices), never relative to the largest
@@ -21,15 +24,17 @@
 //! keep its noise. [`DEFAULT_TOLERANCE`] suits matrices with entries of order
 //! 0.01–10, such as the paper's `A₁ = K H Jn` and `A₂ = J`.
 
-mod decomposition;
+mod factor;
 #[cfg(feature = "std")]
 pub mod reference;
+mod reflectors;
 
 use core::fmt;
 
 use nalgebra::{SMatrix, SVector};
 
-use decomposition::Factor;
+use factor::Factor;
+use reflectors::{Reflectors, dot};
 
 /// Default absolute tolerance on singular values.
 pub const DEFAULT_TOLERANCE: f64 = 1e-9;
@@ -156,19 +161,21 @@ pub fn pseudo_inverse<const R: usize, const C: usize>(
 ) -> Result<PseudoInverse<R, C>, HierarchyError> {
     check_tolerance(tolerance)?;
     check_finite(a, 0, "A")?;
-    let s = Factor::<R, C>::new(&a.transpose(), R, C, tolerance);
+    // One level with nothing above it: the columns of Aᵀ are A's rows.
+    let w: [[f64; C]; R] = core::array::from_fn(|i| core::array::from_fn(|j| a[(i, j)]));
+    let f = Factor::<R, C>::new(&w, R, 0, tolerance);
     let mut matrix = SMatrix::<f64, C, R>::zeros();
     for j in 0..R {
-        let mut e = SVector::<f64, R>::zeros();
+        let mut e = [0.0; R];
         e[j] = 1.0;
-        matrix.set_column(j, &s.solve(&e));
+        matrix.set_column(j, &SVector::from(f.solve(&e)));
     }
     if !matrix.iter().all(|v| v.is_finite()) {
         return Err(HierarchyError::Overflow { level: 0 });
     }
     Ok(PseudoInverse {
         matrix,
-        rank: s.rank(),
+        rank: f.rank(),
     })
 }
 
@@ -210,11 +217,10 @@ pub struct Level<const M: usize, const N: usize> {
 pub struct Hierarchy<const N: usize> {
     tolerance: f64,
     qdd: SVector<f64, N>,
-    /// Orthonormal basis of the common null space in its first `free`
-    /// columns (identity while `levels == 0`).
-    basis: SMatrix<f64, N, N>,
-    /// `basis` is exactly `I` (no level has used a direction yet).
-    identity: bool,
+    /// `Q`: its columns `basis.len()..N` span the common null space.
+    basis: Reflectors<N, N>,
+    /// Dimension of the common null space (`N − basis.len()`, or 0 once an
+    /// identity task has used it all).
     free: usize,
     levels: usize,
 }
@@ -226,8 +232,7 @@ impl<const N: usize> Hierarchy<N> {
         Ok(Self {
             tolerance,
             qdd: SVector::zeros(),
-            basis: SMatrix::identity(),
-            identity: true,
+            basis: Reflectors::new(),
             free: N,
             levels: 0,
         })
@@ -241,8 +246,7 @@ impl<const N: usize> Hierarchy<N> {
     /// Start a new solve: `q̈₀ = 0`, `N₀ = I`.
     pub fn reset(&mut self) {
         self.qdd = SVector::zeros();
-        self.basis = SMatrix::identity();
-        self.identity = true;
+        self.basis.clear();
         self.free = N;
         self.levels = 0;
     }
@@ -259,8 +263,12 @@ impl<const N: usize> Hierarchy<N> {
 
     /// The projector `Nᵢ` of eq. (8) after the levels added so far.
     pub fn null_space_projector(&self) -> SMatrix<f64, N, N> {
-        // Columns of the basis beyond `free` are zero.
-        self.basis * self.basis.transpose()
+        let mut p = SMatrix::<f64, N, N>::zeros();
+        for c in N - self.free..N {
+            let z = SVector::from(self.basis.column(c));
+            p += z * z.transpose();
+        }
+        p
     }
 
     /// Add the next level, `A q̈ = b` on the rows in `rows`, by eqs. (7)–(8).
@@ -275,58 +283,36 @@ impl<const N: usize> Hierarchy<N> {
         let level = self.levels + 1;
         check_finite(a, level, "A")?;
         check_finite(b, level, "b")?;
-        // Bᵀ = Zᵀ Aᵀ on the active rows (packed into its first m columns),
-        // and the target b − A q̈ on the same rows.
-        let r = self.free;
-        let mut bt = SMatrix::<f64, N, M>::zeros();
-        let mut t = SVector::<f64, M>::zeros();
+        // The active rows in the basis' coordinates, Qᵀ aᵢ (rows `first..`
+        // of them form Bᵀ = (A Z)ᵀ), and the targets bᵢ − aᵢ q̈.
+        let first = N - self.free;
+        let qdd: [f64; N] = self.qdd.into();
+        let mut w = [[0.0f64; N]; M];
+        let mut t = [0.0f64; M];
         let mut m = 0;
-        for i in (0..M).filter(|&i| rows.contains(i)) {
-            let row: SVector<f64, N> = a.row(i).transpose();
-            t[m] = b[i] - row.dot(&self.qdd);
-            if self.identity {
-                bt.set_column(m, &row);
-            } else {
-                for c in 0..r {
-                    bt[(c, m)] = self.basis.column(c).dot(&row);
-                }
+        for i in 0..M {
+            if rows.contains(i) {
+                let row: [f64; N] = core::array::from_fn(|j| a[(i, j)]);
+                t[m] = b[i] - dot(&row, &qdd);
+                w[m] = row;
+                m += 1;
             }
-            m += 1;
         }
-        let (contribution, rank, sigma_min) = if m == 0 || r == 0 {
-            self.levels = level;
+        let (contribution, rank, sigma_min) = if m == 0 || self.free == 0 {
             (SVector::zeros(), 0, 0.0)
         } else {
+            self.basis.apply_qt_to_each(&mut w, m);
             // q̈ += Z (A Z)† (b − A q̈),  Z ← Z null(A Z).
-            let f = Factor::<M, N>::new(&bt, m, r, self.tolerance);
-            let y = f.solve(&t);
-            let mut null = SMatrix::<f64, N, N>::zeros();
-            let null_dim = f.null_space(&mut null);
-            let (contribution, basis) = if self.identity {
-                (y, null)
-            } else {
-                // Z y and Z null on the columns in use only (Z is N × r,
-                // null is r × null_dim).
-                let z = self.basis.as_slice();
-                let mut contribution = SVector::<f64, N>::zeros();
-                let mut basis = SMatrix::<f64, N, N>::zeros();
-                for l in 0..r {
-                    let zl = &z[l * N..(l + 1) * N];
-                    axpy(y[l], zl, contribution.as_mut_slice());
-                    for c in 0..null_dim {
-                        axpy(
-                            null[(l, c)],
-                            zl,
-                            &mut basis.as_mut_slice()[c * N..(c + 1) * N],
-                        );
-                    }
-                }
-                (contribution, basis)
-            };
-            self.finish(level, contribution, basis, null_dim)?;
+            let f = Factor::<M, N>::new(&w, m, first, self.tolerance);
+            let mut y = f.solve(&t);
+            self.basis.apply_q(&mut y);
+            let contribution = SVector::from(y);
+            self.accept(level, contribution)?;
+            f.extend_basis(&mut self.basis);
+            self.free = N - self.basis.len();
             (contribution, f.rank(), f.sigma_min())
         };
-
+        self.levels = level;
         let mut residual = SVector::<f64, M>::zeros();
         for i in (0..M).filter(|&i| rows.contains(i)) {
             residual[i] = (a.row(i) * self.qdd)[0] - b[i];
@@ -349,9 +335,35 @@ impl<const N: usize> Hierarchy<N> {
         let level = self.levels + 1;
         check_finite(b, level, "b")?;
         let r = self.free;
-        let z = &self.basis; // columns beyond `free` are zero
-        let contribution = z * (z.transpose() * (b - self.qdd));
-        self.finish(level, contribution, SMatrix::zeros(), 0)?;
+        let contribution = if r == 0 {
+            SVector::zeros()
+        } else {
+            let x: [f64; N] = (b - self.qdd).into();
+            let mut y = [0.0f64; N];
+            if r <= N - r {
+                // Z Zᵀ x with Z's r columns formed (independent chains).
+                let z: [[f64; N]; N] = core::array::from_fn(|c| {
+                    if c < r {
+                        self.basis.column(N - r + c)
+                    } else {
+                        [0.0; N]
+                    }
+                });
+                for zc in z.iter().take(r) {
+                    reflectors::axpy(dot(zc, &x), zc, &mut y);
+                }
+            } else {
+                // Into the basis' coordinates, keep the free ones, back.
+                y = x;
+                self.basis.apply_qt(&mut y);
+                y[..N - r].fill(0.0);
+                self.basis.apply_q(&mut y);
+            }
+            SVector::from(y)
+        };
+        self.accept(level, contribution)?;
+        self.free = 0;
+        self.levels = level;
         Ok(Level {
             contribution,
             residual: self.qdd - b,
@@ -360,29 +372,18 @@ impl<const N: usize> Hierarchy<N> {
         })
     }
 
-    fn finish(
+    /// `q̈ += contribution`, unless that overflows.
+    fn accept(
         &mut self,
         level: usize,
         contribution: SVector<f64, N>,
-        basis: SMatrix<f64, N, N>,
-        free: usize,
     ) -> Result<(), HierarchyError> {
         let qdd = self.qdd + contribution;
         if !qdd.iter().all(|v| v.is_finite()) {
             return Err(HierarchyError::Overflow { level });
         }
         self.qdd = qdd;
-        self.basis = basis;
-        self.identity = false;
-        self.free = free;
-        self.levels = level;
         Ok(())
-    }
-}
-
-fn axpy(alpha: f64, x: &[f64], y: &mut [f64]) {
-    for (yi, xi) in y.iter_mut().zip(x) {
-        *yi += alpha * xi;
     }
 }
 

@@ -1,0 +1,188 @@
+//! An orthogonal matrix kept as Householder reflectors: the implicit
+//! orthonormal basis of the hierarchy's common null space.
+//!
+//! `Q = H₀ H₁ ⋯ H_{k−1}` with `Hⱼ = I − βⱼ vⱼ vⱼᵀ` and `vⱼ` zero above row
+//! `j`. After `k` directions have been used by the levels so far, columns
+//! `k..L` of `Q` are an orthonormal basis `Z` of the common null space, so
+//! `Nₖ = Z Zᵀ` of eq. (8) is never formed: a vector moves into the basis'
+//! coordinates with `Qᵀ x` and back with `Q y`, `4 L` flops per reflector.
+//!
+//! Vectors are whole `[f64; L]` arrays (zero-padded): fixed-length loops that
+//! the compiler unrolls and vectorises, with no bounds to check.
+
+/// `Σ aᵢ bᵢ` with four partial sums (a shorter dependency chain than one
+/// running sum; the order of additions is fixed, so results are
+/// reproducible).
+#[inline(always)]
+pub(crate) fn dot<const L: usize>(a: &[f64; L], b: &[f64; L]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    for i in 0..L {
+        acc[i % 4] += a[i] * b[i];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+/// `y ← y + α x`.
+#[inline(always)]
+pub(crate) fn axpy<const L: usize>(alpha: f64, x: &[f64; L], y: &mut [f64; L]) {
+    for i in 0..L {
+        y[i] += alpha * x[i];
+    }
+}
+
+/// `x ← (I − β v vᵀ) x`.
+#[inline(always)]
+pub(crate) fn reflect<const L: usize>(v: &[f64; L], beta: f64, x: &mut [f64; L]) {
+    axpy(-beta * dot(v, x), v, x);
+}
+
+/// The reflector `H = I − β v vᵀ` that maps rows `j..L` of `x` onto
+/// `α eⱼ` (rows above `j` untouched): returns `(v, β, α)` with `v` zero
+/// above row `j`. A column already zero below `j` gives `β = 0` (`H = I`)
+/// and `α = xⱼ`.
+#[inline(always)]
+pub(crate) fn householder<const L: usize>(x: &[f64; L], j: usize) -> ([f64; L], f64, f64) {
+    let mut v = [0.0f64; L];
+    for i in 0..L {
+        if i > j {
+            v[i] = x[i];
+        }
+    }
+    let below = dot(&v, &v);
+    let xj = x[j];
+    if below == 0.0 {
+        return ([0.0; L], 0.0, xj);
+    }
+    let norm = libm::sqrt(xj * xj + below);
+    let alpha = if xj > 0.0 { -norm } else { norm };
+    v[j] = xj - alpha;
+    let beta = 2.0 / (v[j] * v[j] + below);
+    (v, beta, alpha)
+}
+
+/// Up to `K` reflectors on vectors of length `L`, first to last.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Reflectors<const L: usize, const K: usize> {
+    v: [[f64; L]; K],
+    beta: [f64; K],
+    len: usize,
+}
+
+impl<const L: usize, const K: usize> Reflectors<L, K> {
+    /// No reflector: `Q = I`.
+    pub(crate) const fn new() -> Self {
+        Self {
+            v: [[0.0; L]; K],
+            beta: [0.0; K],
+            len: 0,
+        }
+    }
+
+    /// Number of reflectors.
+    pub(crate) fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Drop every reflector.
+    pub(crate) fn clear(&mut self) {
+        self.len = 0;
+    }
+
+    /// Append `I − β v vᵀ` (ignored when `K` are held already).
+    pub(crate) fn push(&mut self, v: &[f64; L], beta: f64) {
+        if self.len < K {
+            self.v[self.len] = *v;
+            self.beta[self.len] = beta;
+            self.len += 1;
+        }
+    }
+
+    /// Append the first `count` reflectors of `other`.
+    pub(crate) fn extend<const K2: usize>(&mut self, other: &Reflectors<L, K2>, count: usize) {
+        for j in 0..count.min(other.len) {
+            self.push(&other.v[j], other.beta[j]);
+        }
+    }
+
+    /// `x ← Qᵀ x`.
+    pub(crate) fn apply_qt(&self, x: &mut [f64; L]) {
+        for j in 0..self.len {
+            reflect(&self.v[j], self.beta[j], x);
+        }
+    }
+
+    /// `xᵢ ← Qᵀ xᵢ` for the first `count` vectors, reflector by reflector
+    /// (the vectors are independent, so their work overlaps).
+    pub(crate) fn apply_qt_to_each<const C: usize>(&self, xs: &mut [[f64; L]; C], count: usize) {
+        for j in 0..self.len {
+            for x in xs.iter_mut().take(count) {
+                reflect(&self.v[j], self.beta[j], x);
+            }
+        }
+    }
+
+    /// `x ← Q x`.
+    pub(crate) fn apply_q(&self, x: &mut [f64; L]) {
+        self.apply_q_first(self.len, x);
+    }
+
+    /// `x ← H₀ ⋯ H_{count−1} x`: `Q` of the first `count` reflectors.
+    pub(crate) fn apply_q_first(&self, count: usize, x: &mut [f64; L]) {
+        for j in (0..count.min(self.len)).rev() {
+            reflect(&self.v[j], self.beta[j], x);
+        }
+    }
+
+    /// Column `c` of `Q`.
+    pub(crate) fn column(&self, c: usize) -> [f64; L] {
+        let mut e = [0.0; L];
+        if c < L {
+            e[c] = 1.0;
+        }
+        self.apply_q(&mut e);
+        e
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_householder_reflector_zeroes_below_its_row() {
+        let x = [3.0, 1.0, -2.0, 2.0];
+        let (v, beta, alpha) = householder(&x, 1);
+        let mut y = x;
+        reflect(&v, beta, &mut y);
+        assert_eq!(y[0], 3.0);
+        assert!((y[1] - alpha).abs() < 1e-15 && (alpha.abs() - 3.0).abs() < 1e-15);
+        assert!(y[2].abs() < 1e-15 && y[3].abs() < 1e-15);
+        // Already triangular: the identity.
+        let (v, beta, alpha) = householder(&[1.0, 2.0, 0.0, 0.0], 1);
+        assert_eq!((v, beta, alpha), ([0.0; 4], 0.0, 2.0));
+    }
+
+    #[test]
+    fn q_is_orthogonal_and_qt_undoes_it() {
+        let mut q = Reflectors::<4, 4>::new();
+        for (j, x) in [[1.0, 2.0, 3.0, 4.0], [0.0, -1.0, 0.5, 2.0]]
+            .iter()
+            .enumerate()
+        {
+            let (v, b, _) = householder(x, j);
+            q.push(&v, b);
+        }
+        let cols: [[f64; 4]; 4] = core::array::from_fn(|c| q.column(c));
+        for a in 0..4 {
+            for b in 0..4 {
+                let expect = if a == b { 1.0 } else { 0.0 };
+                assert!((dot(&cols[a], &cols[b]) - expect).abs() < 1e-15);
+            }
+        }
+        let mut x = [0.3, -1.0, 2.0, 0.7];
+        let x0 = x;
+        q.apply_q(&mut x);
+        q.apply_qt(&mut x);
+        assert!(x.iter().zip(&x0).all(|(a, b)| (a - b).abs() < 1e-15));
+    }
+}
