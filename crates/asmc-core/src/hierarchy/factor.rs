@@ -1,35 +1,35 @@
-//! One level's block in the free coordinates, factored: the pseudoinverse
-//! `B†` applied on demand and the directions the level uses, as Householder
-//! reflectors that extend the hierarchy's basis. The one numerical kernel
-//! behind [`pseudo_inverse`](super::pseudo_inverse) and
+//! One level's block in the free coordinates, factored: the directions the
+//! level uses, as Householder reflectors, and the row functionals that give
+//! `B† t`. The one numerical kernel behind
+//! [`pseudo_inverse`](super::pseudo_inverse) and
 //! [`Hierarchy`](super::Hierarchy).
 //!
-//! With the basis `Q` of the levels above (see [`super::reflectors`]), the
-//! `m` active rows `aᵢ` of a task become the columns `Qᵀ aᵢ`; rows
-//! `first..L` of them (`first` = directions already used) are `Bᵀ`, with
-//! `B = A Z` the block of eq. (7). The Householder QR `Bᵀ Π = Q' [R; 0]`
-//! (`s = min(m, L − first)` steps, `Π` a column pivoting) then gives
+//! With an orthonormal basis `Z` of the null space of the levels above, the
+//! `m` active rows `aᵢ` of a task become the columns `Zᵀ aᵢ` of `Bᵀ`, with
+//! `B = A Z` the block of eq. (7) (`rows` = `dim Z` coordinates). The
+//! Householder QR `Bᵀ Π = Q' [R; 0]` (`Π` a column pivoting) then gives
 //!
-//! 1. **full row rank** (`m ≤ L − first`, tried first without pivoting): if
+//! 1. **full row rank** (`m ≤ rows`, tried first without pivoting): if
 //!    `1/‖R⁻¹‖_F > τ`, every singular value exceeds `τ`
-//!    (`σ_min ≥ 1/‖R⁻¹‖₂ ≥ 1/‖R⁻¹‖_F`): `B† = Q'ₘ R⁻ᵀ Πᵀ`, and the level uses
-//!    the directions `Q'ₘ` (the first `m` columns);
-//! 2. **proven rank `p`** (pivoted): if the trailing block `R₂₂` below row
-//!    `p` is at round-off level and `σ_min(R₁₁) > τ`, then
+//!    (`σ_min ≥ 1/‖R⁻¹‖₂ ≥ 1/‖R⁻¹‖_F`): `B† = Q'ₘ R⁻ᵀ Πᵀ`;
+//! 2. **proven rank `p`** (pivoted, stopped when the remaining block `R₂₂`
+//!    is at round-off level): if `σ_min(R₁₁) > τ`, then
 //!    `σ_p > τ ≥ ‖R₂₂‖_F ≥ σ_{p+1}` (interlacing); dropping `R₂₂`, which is
 //!    what the SVD truncation does to round-off, `Πᵀ B = L Q'ₚᵀ` with
-//!    `L = [R₁₁ R₁₂]ᵀ` of full column rank, whose QR `L = Z [T; 0]` (a
-//!    complete orthogonal decomposition) gives `B† = Q'ₚ T⁻¹ Zₚᵀ Πᵀ`;
-//! 3. otherwise a one-sided (Hestenes) Jacobi SVD of `X = Rᵀ` (`m × s`)
-//!    gives the singular values to high relative accuracy; those `≤ τ` are
-//!    dropped exactly as a textbook SVD pseudoinverse drops them, and a QR
-//!    of the kept right singular vectors gives the reflectors of the
-//!    directions used.
+//!    `L = [R₁₁ R₁₂]ᵀ` of full column rank, whose QR `L = Y [T; 0]` (a
+//!    complete orthogonal decomposition) gives `B† = Q'ₚ T⁻¹ Yₚᵀ Πᵀ`;
+//! 3. otherwise a one-sided (Hestenes) Jacobi SVD of `X = Rᵀ` gives the
+//!    singular values to high relative accuracy; those `≤ τ` are dropped
+//!    exactly as a textbook SVD pseudoinverse drops them, and a QR of the
+//!    kept right singular vectors gives the reflectors of the directions.
 //!
-//! In every case the level's null space is the rest of the free
-//! coordinates, so nothing but reflectors is ever stored. Everything lives
-//! in one [`Factor`] value on the caller's stack; nothing allocates and
-//! every loop is bounded.
+//! Every path ends in the same form: reflectors `H₀ ⋯ H_{p−1}` (`p` =
+//! rank) whose product `Q` has the directions used in its first `p`
+//! columns and the level's null space in the others, and functionals `gᵢ`
+//! with `B† t = Σᵢ Q eᵢ (gᵢ · t)`. The caller maps the columns of `Q` to
+//! joint space once; the right-hand side then costs `p` dot products.
+//! Everything lives in one [`Factor`] value on the caller's stack; nothing
+//! allocates and every loop is bounded.
 
 use super::reflectors::{Reflectors, axpy, dot, householder, reflect};
 
@@ -50,153 +50,111 @@ pub(crate) enum Path {
     Svd,
 }
 
-/// What each path needs for `B† t`.
-enum Solver<const M: usize, const N: usize> {
-    Empty,
-    /// `p = m`: `u = R⁻ᵀ Πᵀ t`; `inv[c]` is column `c` of `R⁻¹`.
-    Triangular {
-        inv: [[f64; N]; N],
-    },
-    /// `u = T⁻¹ (Zᵀ Πᵀ t)[..p]`; `t_inv[c]` is column `c` of `T⁻¹`.
-    Cod {
-        z: Reflectors<M, N>,
-        t_inv: [[f64; N]; N],
-    },
-    /// `y = Q'ₛ X† Πᵀ t`; `pinv[r]` is column `r` of `X†` (`s × m`);
-    /// `basis`: reflectors of the kept right singular vectors.
-    Svd {
-        pinv: [[f64; N]; M],
-        basis: Reflectors<N, N>,
-    },
-}
-
 /// The factored block of one level. `M` bounds the task's rows, `N` is the
 /// length of the coordinate vectors (the number of joints).
 pub(crate) struct Factor<const M: usize, const N: usize> {
-    first: usize,
-    m: usize,
     rank: usize,
     sigma_min: f64,
-    /// Reflectors of the QR of `Bᵀ`, acting from coordinate `first` on.
-    qr: Reflectors<N, N>,
-    /// Column `j` of `Bᵀ Π` is column `perm[j]` of `Bᵀ`.
-    perm: [usize; M],
-    solver: Solver<M, N>,
-}
-
-/// `R(i, c)` (`i ≤ c`) of a QR done in place on the columns `w`.
-#[inline(always)]
-fn r_at<const M: usize, const N: usize>(
-    w: &[[f64; N]; M],
-    first: usize,
-) -> impl Fn(usize, usize) -> f64 + '_ {
-    move |i, c| w[c][first + i]
+    /// `H₀ ⋯ H_{rank−1}` on the free coordinates.
+    basis: Reflectors<N, N>,
+    /// `gᵢ` over the task's active rows (in the order given).
+    g: [[f64; M]; N],
+    #[cfg(test)]
+    path: Path,
 }
 
 impl<const M: usize, const N: usize> Factor<M, N> {
-    /// Factor `Bᵀ`: rows `first..N` of the first `m` columns of `w`.
-    pub(crate) fn new(w: &[[f64; N]; M], m: usize, first: usize, tol: f64) -> Self {
-        let m = m.min(M);
-        let first = first.min(N);
-        let free = N - first;
+    /// Factor `Bᵀ`: rows `0..rows` of the first `m` columns of `w` (the
+    /// rows beyond must be zero). `w` is overwritten.
+    pub(crate) fn new(w: &mut [[f64; N]; M], m: usize, rows: usize, tol: f64) -> Self {
+        let (m, rows) = (m.min(M), rows.min(N));
         let mut f = Self {
-            first,
-            m,
             rank: 0,
             sigma_min: 0.0,
-            qr: Reflectors::new(),
-            perm: core::array::from_fn(|j| j),
-            solver: Solver::Empty,
+            basis: Reflectors::new(),
+            g: [[0.0; M]; N],
+            #[cfg(test)]
+            path: Path::Empty,
         };
-        if m == 0 || free == 0 {
+        if m == 0 || rows == 0 {
             return f;
         }
+        let mut perm: [usize; M] = core::array::from_fn(|j| j);
         // Full row rank is the rule for a wide block (level 1 of a healthy
         // tick): try without pivoting first. A tall block (more rows than
         // free directions) always loses rank, which needs the pivoting.
-        let tries: &[bool] = if m <= free { &[false, true] } else { &[true] };
-        for &pivot in tries {
-            let mut wq = *w;
-            f.qr.clear();
-            f.perm = core::array::from_fn(|j| j);
-            let p = f.factor_qr(&mut wq, pivot, tol);
-            if p == 0 {
-                return f; // every singular value ≤ ‖Bᵀ‖_F ≤ τ: rank 0
+        if m <= rows {
+            let saved = *w;
+            if f.factor(w, m, rows, false, tol, &mut perm) {
+                return f;
             }
-            let r = r_at(&wq, first);
-            let mut inv = [[0.0; N]; N];
-            if let Some(bound) = upper_inverse(p, tol, &r, &mut inv) {
-                if p == m {
-                    (f.rank, f.sigma_min) = (p, bound);
-                    f.solver = Solver::Triangular { inv };
-                    return f;
-                }
-                if let Some((z, t_inv)) = complete_orthogonal::<M, N>(&r, m, p) {
-                    (f.rank, f.sigma_min) = (p, bound);
-                    f.solver = Solver::Cod { z, t_inv };
-                    return f;
-                }
-            }
-            if pivot {
-                // Step 3, on the rows of R above the negligible block.
-                f.svd(&r, p, tol);
-            }
+            *w = saved;
+            f.basis.clear();
         }
+        f.factor(w, m, rows, true, tol, &mut perm);
         f
     }
 
-    /// Householder QR of `Bᵀ` in place (`R` in the upper part of `w`'s
-    /// columns, reflectors into `self.qr`); returns the number of steps.
-    /// With `pivot`, each step takes the remaining column of largest norm
-    /// (Businger–Golub) and the QR stops as soon as the remaining block
-    /// `R₂₂` is at round-off level, `‖R₂₂‖_F ≤ min(100 ε ‖Bᵀ‖_F, τ)`: the
-    /// revealed rank `p`, with `σ_{p+1} ≤ ‖R₂₂‖_F ≤ τ`.
-    fn factor_qr(&mut self, w: &mut [[f64; N]; M], pivot: bool, tol: f64) -> usize {
-        let (m, first) = (self.m, self.first);
-        let s = m.min(N - first);
-        let mut negligible = 0.0;
-        for step in 0..s {
-            let j = first + step;
-            if pivot {
-                let mut norms = [0.0f64; M];
-                for (n, x) in norms.iter_mut().zip(w.iter()).take(m).skip(step) {
-                    for (i, xi) in x.iter().enumerate() {
-                        if i >= j {
-                            *n += xi * xi;
-                        }
-                    }
-                }
-                let rest: f64 = norms[step..m].iter().sum();
-                if step == 0 {
-                    negligible = (100.0 * f64::EPSILON * libm::sqrt(rest)).min(tol);
-                }
-                if libm::sqrt(rest) <= negligible {
-                    return step;
-                }
-                let mut best = step;
-                for c in step + 1..m {
-                    if norms[c] > norms[best] {
-                        best = c;
-                    }
-                }
-                if best != step {
-                    w.swap(step, best);
-                    self.perm.swap(step, best);
-                }
-            }
-            let (v, beta, alpha) = householder(&w[step], j);
-            w[step][j] = alpha;
-            for col in w.iter_mut().take(m).skip(step + 1) {
-                reflect(&v, beta, col);
-            }
-            self.qr.push(&v, beta);
+    /// Steps 1–2 (and 3 when pivoting): whether the block is factored.
+    fn factor(
+        &mut self,
+        w: &mut [[f64; N]; M],
+        m: usize,
+        rows: usize,
+        pivot: bool,
+        tol: f64,
+        perm: &mut [usize; M],
+    ) -> bool {
+        let p = factor_qr(w, m, rows, pivot, tol, &mut self.basis, perm);
+        if p == 0 {
+            return true; // every singular value ≤ ‖Bᵀ‖_F ≤ τ: rank 0
         }
-        s
+        let r = |i: usize, c: usize| w[c][i];
+        let mut inv = [[0.0; N]; N];
+        if let Some(bound) = upper_inverse(p, tol, r, &mut inv) {
+            if p == m {
+                // u = R⁻ᵀ Πᵀ t: entry i is column i of R⁻¹ dotted with Πᵀ t.
+                for (gi, col) in self.g.iter_mut().zip(&inv).take(p) {
+                    for (j, &pj) in perm.iter().enumerate().take(m) {
+                        gi[pj] = col[j];
+                    }
+                }
+                (self.rank, self.sigma_min) = (p, bound);
+                #[cfg(test)]
+                {
+                    self.path = Path::Triangular;
+                }
+                return true;
+            }
+            if complete_orthogonal(r, m, p, perm, &mut self.g) {
+                (self.rank, self.sigma_min) = (p, bound);
+                #[cfg(test)]
+                {
+                    self.path = Path::Cod;
+                }
+                return true;
+            }
+        }
+        if pivot {
+            // Step 3, on the rows of R above the negligible block.
+            let qr = self.basis;
+            self.basis.clear();
+            self.svd(r, m, p, &qr, perm, tol);
+            return true;
+        }
+        false
     }
 
     /// Step 3: SVD of `X = Rᵀ` (`m × s`), singular values `≤ tol` dropped.
-    fn svd(&mut self, r: impl Fn(usize, usize) -> f64, s: usize, tol: f64) {
-        let (m, first) = (self.m, self.first);
+    fn svd(
+        &mut self,
+        r: impl Fn(usize, usize) -> f64,
+        m: usize,
+        s: usize,
+        qr: &Reflectors<N, N>,
+        perm: &[usize; M],
+        tol: f64,
+    ) {
         // Column c of X is row c of R.
         let mut x = [[0.0f64; M]; N];
         for (c, col) in x.iter_mut().enumerate().take(s) {
@@ -205,44 +163,45 @@ impl<const M: usize, const N: usize> Factor<M, N> {
             }
         }
         let (x, v) = jacobi_svd(x, s);
-        let mut pinv = [[0.0f64; N]; M];
-        let mut basis = Reflectors::<N, N>::new();
         let (mut rank, mut sigma_min) = (0, f64::INFINITY);
         for c in 0..s {
             let sigma = libm::sqrt(dot(&x[c], &x[c]));
             if sigma <= tol {
                 continue;
             }
-            // X = Σ x_c v_cᵀ  ⇒  X† = Σ v_c x_cᵀ / σ_c².
-            for (r, col) in pinv.iter_mut().enumerate().take(m) {
-                axpy(x[c][r] / (sigma * sigma), &v[c], col);
-            }
-            // The right singular vector in the free coordinates, Q'ₛ v_c,
-            // and the reflector that takes it into the basis (a QR of the
-            // kept vectors, which are orthonormal).
+            // X = Σ x_c v_cᵀ ⇒ B† = Q'ₛ X† Πᵀ = Σ e_c (x_c / σ_c²)ᵀ Πᵀ with
+            // e_c = Q'ₛ v_c. The reflector that takes e_c into the basis (a
+            // QR of the kept e_c, which are orthonormal) leaves
+            // e_c = Q (R_E column), so the functionals follow R_E.
             let mut e = [0.0f64; N];
-            e[first..first + s].copy_from_slice(&v[c][..s]);
-            self.qr.apply_q(&mut e);
-            basis.apply_qt(&mut e);
-            let (h, beta, _) = householder(&e, first + rank);
-            basis.push(&h, beta);
+            e[..s].copy_from_slice(&v[c][..s]);
+            qr.apply_q(&mut e);
+            self.basis.apply_qt(&mut e);
+            let (h, beta, alpha) = householder(&e, rank);
+            e[rank] = alpha;
+            self.basis.push(&h, beta);
+            let mut gc = [0.0f64; M];
+            for (j, &pj) in perm.iter().enumerate().take(m) {
+                gc[pj] = x[c][j] / (sigma * sigma);
+            }
+            for (i, gi) in self.g.iter_mut().enumerate().take(rank + 1) {
+                axpy(e[i], &gc, gi);
+            }
             rank += 1;
             sigma_min = sigma_min.min(sigma);
         }
         self.rank = rank;
         self.sigma_min = if rank == 0 { 0.0 } else { sigma_min };
-        self.solver = Solver::Svd { pinv, basis };
+        #[cfg(test)]
+        {
+            self.path = if rank == 0 { Path::Empty } else { Path::Svd };
+        }
     }
 
     /// How the block was factored.
     #[cfg(test)]
     pub(crate) fn path(&self) -> Path {
-        match self.solver {
-            Solver::Empty => Path::Empty,
-            Solver::Triangular { .. } => Path::Triangular,
-            Solver::Cod { .. } => Path::Cod,
-            Solver::Svd { .. } => Path::Svd,
-        }
+        self.path
     }
 
     /// `rank(B)`.
@@ -256,67 +215,91 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         self.sigma_min
     }
 
-    /// `B† t` in the coordinates of the basis above (zero before `first`).
-    pub(crate) fn solve(&self, t: &[f64; M]) -> [f64; N] {
-        let (m, p, first) = (self.m, self.rank, self.first);
-        let mut y = [0.0f64; N];
-        match &self.solver {
-            Solver::Empty => {}
-            Solver::Triangular { inv } => {
-                let mut tp = [0.0f64; N];
-                for (c, tc) in tp.iter_mut().enumerate().take(m) {
-                    *tc = t[self.perm[c]];
-                }
-                // u = R⁻ᵀ Πᵀ t: entry i is column i of R⁻¹ dotted with Πᵀ t.
-                for i in 0..p {
-                    y[first + i] = dot(&inv[i], &tp);
-                }
-                self.qr.apply_q_first(p, &mut y);
-            }
-            Solver::Cod { z, t_inv } => {
-                let mut h = [0.0f64; M];
-                for (c, hc) in h.iter_mut().enumerate().take(m) {
-                    *hc = t[self.perm[c]];
-                }
-                z.apply_qt(&mut h);
-                let mut u = [0.0f64; N];
-                for (c, col) in t_inv.iter().enumerate().take(p) {
-                    axpy(h[c], col, &mut u);
-                }
-                y[first..first + p].copy_from_slice(&u[..p]);
-                self.qr.apply_q_first(p, &mut y);
-            }
-            Solver::Svd { pinv, .. } => {
-                let mut c = [0.0f64; N];
-                for (r, col) in pinv.iter().enumerate().take(m) {
-                    axpy(t[self.perm[r]], col, &mut c);
-                }
-                let s = self.qr.len();
-                y[first..first + s].copy_from_slice(&c[..s]);
-                self.qr.apply_q(&mut y);
-            }
-        }
-        y
+    /// Column `c` of `Q` in the free coordinates: a direction used for
+    /// `c < rank`, the level's null space beyond.
+    #[cfg(test)]
+    pub(crate) fn column(&self, c: usize) -> [f64; N] {
+        self.basis.column(c)
     }
 
-    /// Append the reflectors of the directions this level uses (`rank` of
-    /// them) to `basis`.
-    pub(crate) fn extend_basis(&self, basis: &mut Reflectors<N, N>) {
-        match &self.solver {
-            Solver::Empty => {}
-            Solver::Triangular { .. } | Solver::Cod { .. } => basis.extend(&self.qr, self.rank),
-            Solver::Svd { basis: b, .. } => basis.extend(b, self.rank),
-        }
+    /// The first `count` columns of `Q` (see [`Factor::column`]).
+    pub(crate) fn columns(&self, count: usize) -> [[f64; N]; N] {
+        self.basis.columns(count)
+    }
+
+    /// `gᵢ · t`: the weight of direction `i` in `B† t`.
+    #[inline(always)]
+    pub(crate) fn weight(&self, i: usize, t: &[f64; M]) -> f64 {
+        dot(&self.g[i.min(N - 1)], t)
     }
 }
 
-/// The QR `L = Z [T; 0]` of `L = [R₁₁ R₁₂]ᵀ` (`m × p`, rows of `R` from the
-/// accessor) and `T⁻¹`, if `T` is invertible.
+/// Householder QR of `Bᵀ` (`rows × m`) in place (`R` in the upper part of
+/// `w`'s columns, reflectors into `qr`, the column order into `perm`);
+/// returns the number of steps. With `pivot`, each step takes the
+/// remaining column of largest norm (Businger–Golub) and the QR stops as
+/// soon as the remaining block `R₂₂` is at round-off level,
+/// `‖R₂₂‖_F ≤ min(100 ε ‖Bᵀ‖_F, τ)`: the revealed rank `p`, with
+/// `σ_{p+1} ≤ ‖R₂₂‖_F ≤ τ`.
+fn factor_qr<const M: usize, const N: usize>(
+    w: &mut [[f64; N]; M],
+    m: usize,
+    rows: usize,
+    pivot: bool,
+    tol: f64,
+    qr: &mut Reflectors<N, N>,
+    perm: &mut [usize; M],
+) -> usize {
+    let s = m.min(rows);
+    let mut negligible = 0.0;
+    for j in 0..s {
+        if pivot {
+            let mut norms = [0.0f64; M];
+            for (n, x) in norms.iter_mut().zip(w.iter()).take(m).skip(j) {
+                for (i, xi) in x.iter().enumerate() {
+                    if i >= j {
+                        *n += xi * xi;
+                    }
+                }
+            }
+            let rest: f64 = norms[j..m].iter().sum();
+            if j == 0 {
+                negligible = (100.0 * f64::EPSILON * libm::sqrt(rest)).min(tol);
+            }
+            if libm::sqrt(rest) <= negligible {
+                return j;
+            }
+            let mut best = j;
+            for c in j + 1..m {
+                if norms[c] > norms[best] {
+                    best = c;
+                }
+            }
+            if best != j {
+                w.swap(j, best);
+                perm.swap(j, best);
+            }
+        }
+        let (v, beta, alpha) = householder(&w[j], j);
+        w[j][j] = alpha;
+        for col in w.iter_mut().take(m).skip(j + 1) {
+            reflect(&v, beta, col);
+        }
+        qr.push(&v, beta);
+    }
+    s
+}
+
+/// The QR `L = Y [T; 0]` of `L = [R₁₁ R₁₂]ᵀ` (`m × p`, rows of `R` from the
+/// accessor), and from it the functionals of `B† = Q'ₚ T⁻¹ Yₚᵀ Πᵀ`:
+/// `gᵢ = Π Y (row i of T⁻¹)`. False if `T` is not invertible.
 fn complete_orthogonal<const M: usize, const N: usize>(
     r: impl Fn(usize, usize) -> f64,
     m: usize,
     p: usize,
-) -> Option<(Reflectors<M, N>, [[f64; N]; N])> {
+    perm: &[usize; M],
+    g: &mut [[f64; M]; N],
+) -> bool {
     // Column i of L is row i of R.
     let mut l = [[0.0f64; M]; N];
     for (i, col) in l.iter_mut().enumerate().take(p) {
@@ -324,18 +307,30 @@ fn complete_orthogonal<const M: usize, const N: usize>(
             *lc = r(i, c);
         }
     }
-    let mut z = Reflectors::<M, N>::new();
+    let mut y = Reflectors::<M, N>::new();
     for i in 0..p {
         let (v, beta, alpha) = householder(&l[i], i);
         l[i][i] = alpha;
         for col in l.iter_mut().take(p).skip(i + 1) {
             reflect(&v, beta, col);
         }
-        z.push(&v, beta);
+        y.push(&v, beta);
     }
     let mut t_inv = [[0.0f64; N]; N];
-    upper_inverse(p, 0.0, |i, c| l[c][i], &mut t_inv)?;
-    Some((z, t_inv))
+    if upper_inverse(p, 0.0, |i, c| l[c][i], &mut t_inv).is_none() {
+        return false;
+    }
+    for (i, gi) in g.iter_mut().enumerate().take(p) {
+        let mut row = [0.0f64; M];
+        for (c, col) in t_inv.iter().enumerate().take(p) {
+            row[c] = col[i];
+        }
+        y.apply_q(&mut row);
+        for (j, &pj) in perm.iter().enumerate().take(m) {
+            gi[pj] = row[j];
+        }
+    }
+    true
 }
 
 /// `inv ← U⁻¹` (`inv[c]` = column `c`) for the upper triangle
@@ -445,29 +440,36 @@ mod tests {
         u * Matrix4::from_diagonal(&Vector4::from(s)) * v.transpose()
     }
 
-    /// The factor of `b` (`R × C`) in the free coordinates `first..C + first`
-    /// of an `L`-vector: `Bᵀ`'s columns are the rows of `b`, shifted.
+    /// The factor of `b` (`R × C`) with `C` free coordinates of an
+    /// `L`-vector: `Bᵀ`'s columns are the rows of `b`, zero-padded.
     fn factor_of<const R: usize, const C: usize, const L: usize>(
         b: &nalgebra::SMatrix<f64, R, C>,
-        first: usize,
     ) -> Factor<R, L> {
         let w: [[f64; L]; R] = core::array::from_fn(|i| {
             let mut col = [0.0; L];
             for j in 0..C {
-                col[first + j] = b[(i, j)];
+                col[j] = b[(i, j)];
             }
             col
         });
-        Factor::new(&w, R, first, 1e-9)
+        Factor::new(&mut { w }, R, C, 1e-9)
     }
 
-    /// `y`'s free part as a `C`-vector.
-    fn free_part<const L: usize>(y: &[f64; L], first: usize) -> nalgebra::DVector<f64> {
+    /// `B† t = Σᵢ Q eᵢ (gᵢ · t)`, checked zero beyond the free coordinates.
+    fn solve<const R: usize, const L: usize>(
+        f: &Factor<R, L>,
+        t: &[f64; R],
+        free: usize,
+    ) -> nalgebra::DVector<f64> {
+        let mut y = [0.0; L];
+        for i in 0..f.rank() {
+            axpy(f.weight(i, t), &f.column(i), &mut y);
+        }
         assert!(
-            y[..first].iter().all(|&v| v == 0.0),
-            "nonzero before `first`"
+            y[free..].iter().all(|&v| v == 0.0),
+            "nonzero beyond the block"
         );
-        nalgebra::DVector::from_column_slice(&y[first..])
+        nalgebra::DVector::from_column_slice(&y[..free])
     }
 
     #[test]
@@ -480,7 +482,7 @@ mod tests {
             ([3.0, 2.0, 1.0, 1e-11], Path::Svd, 3),
             ([0.0; 4], Path::Empty, 0),
         ] {
-            let f = factor_of::<6, 4, 6>(&with_singular_values(s), 2);
+            let f = factor_of::<6, 4, 6>(&with_singular_values(s));
             assert_eq!((f.path(), f.rank()), (path, rank), "tall {s:?}");
         }
         for (s, path, rank) in [
@@ -488,7 +490,7 @@ mod tests {
             ([3.0, 2.0, 1.0, 0.0], Path::Cod, 3),
             ([3.0, 2.0, 1.0, 1e-11], Path::Svd, 3),
         ] {
-            let f = factor_of::<4, 6, 7>(&with_singular_values(s).transpose(), 1);
+            let f = factor_of::<4, 6, 7>(&with_singular_values(s).transpose());
             assert_eq!((f.path(), f.rank()), (path, rank), "wide {s:?}");
         }
     }
@@ -515,52 +517,42 @@ mod tests {
                         / svd.singular_values[i];
                 }
             }
-            // Tall: B (6 × 4) in coordinates 3..7 of a 7-vector.
-            let f = factor_of::<6, 4, 7>(&b, 3);
+            // Tall: B (6 × 4) in coordinates 0..4 of a 7-vector.
+            let f = factor_of::<6, 4, 7>(&b);
             let t = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0].map(f64::sqrt);
-            let y = free_part(&f.solve(&t), 3);
+            let y = solve(&f, &t, 4);
             let t = nalgebra::Vector6::from_column_slice(&t);
             assert!((&y - expect * t).norm() < 1e-9, "{s:?}: {:?}", f.path());
-            check_basis(&f, 3, |z| (b * z).norm());
+            check_basis(&f, 4, |z| (b * z).norm());
 
-            // Wide: Bᵀ (4 × 6) in coordinates 1..7; its pseudoinverse is (B†)ᵀ.
+            // Wide: Bᵀ (4 × 6) in coordinates 0..6 of a 7-vector; its
+            // pseudoinverse is (B†)ᵀ.
             let w = b.transpose();
-            let f = factor_of::<4, 6, 7>(&w, 1);
+            let f = factor_of::<4, 6, 7>(&w);
             let t = [1.0, -2.0, 0.5, 3.0];
-            let y = free_part(&f.solve(&t), 1);
+            let y = solve(&f, &t, 6);
             let t = Vector4::from(t);
             assert!(
                 (&y - expect.transpose() * t).norm() < 1e-9,
                 "wide {s:?}: {:?}",
                 f.path()
             );
-            check_basis(&f, 1, |z| (w * z).norm());
+            check_basis(&f, 6, |z| (w * z).norm());
         }
     }
 
-    /// The reflectors of the directions used: the rest of the free
-    /// coordinates is an orthonormal basis of `null(B)`, and nothing moves
-    /// outside the free coordinates.
+    /// Columns `rank..free` of `Q` are an orthonormal basis of `null(B)`,
+    /// zero beyond the free coordinates.
     fn check_basis<const M: usize, const L: usize>(
         f: &Factor<M, L>,
-        first: usize,
+        free: usize,
         b_times: impl Fn(&nalgebra::DMatrix<f64>) -> f64,
     ) {
-        let mut basis = Reflectors::<L, L>::new();
-        f.extend_basis(&mut basis);
-        assert_eq!(basis.len(), f.rank());
-        for c in 0..first {
-            let col = basis.column(c);
-            assert!(
-                col.iter()
-                    .enumerate()
-                    .all(|(i, &v)| v == if i == c { 1.0 } else { 0.0 })
-            );
+        let n = free - f.rank();
+        for c in 0..free {
+            assert!(f.column(c)[free..].iter().all(|&v| v == 0.0));
         }
-        let n = L - first - f.rank();
-        let z = nalgebra::DMatrix::from_fn(L - first, n, |i, c| {
-            basis.column(first + f.rank() + c)[first + i]
-        });
+        let z = nalgebra::DMatrix::from_fn(free, n, |i, c| f.column(f.rank() + c)[i]);
         assert!(b_times(&z) < 1e-9, "B Z ≠ 0 on {:?}", f.path());
         assert!((z.transpose() * &z - nalgebra::DMatrix::identity(n, n)).norm() < 1e-12);
     }

@@ -8,15 +8,13 @@
 //! Nᵢ = Nᵢ₋₁ (I − (Aᵢ Nᵢ₋₁)† (Aᵢ Nᵢ₋₁)),   q̈₀ = 0, N₀ = I       (8)
 //! ```
 //!
-//! [`Hierarchy`] computes exactly this, but keeps an orthonormal basis `Z`
-//! of the common null space (`Nᵢ = Z Zᵀ`) implicitly, as the Householder
-//! reflectors of one growing orthogonal matrix `Q` (its columns beyond the
-//! directions used so far are `Z`): each level transforms its rows with
-//! `Qᵀ`, factors only the small block `Aᵢ Z` and appends the reflectors of
-//! the directions it uses; level 3 of the paper (`A₃ = I`) needs no
-//! factorization at all (`N₂† = N₂`). Its answers are tested against the
-//! `reference` module (with the `std` feature), a literal implementation
-//! of (7)–(8).
+//! [`Hierarchy`] computes exactly this, but through an orthonormal basis `Z`
+//! of the common null space (`Nᵢ = Z Zᵀ`): each level factors only the
+//! small block `Aᵢ Z` in the free coordinates, whose factor hands back the
+//! directions it uses and the rest of `Z` at once, and level 3 of the paper
+//! (`A₃ = I`) needs no factorization at all (`N₂† = N₂`). Its answers are
+//! tested against the `reference` module (with the `std` feature), a
+//! literal implementation of (7)–(8).
 //!
 //! **Tolerance.** Singular values `≤ τ` count as zero, with `τ` *absolute*
 //! (in the units of the task matrices), never relative to the largest
@@ -34,7 +32,7 @@ use core::fmt;
 use nalgebra::{SMatrix, SVector};
 
 use factor::Factor;
-use reflectors::{Reflectors, dot};
+use reflectors::{axpy, dot};
 
 /// Default absolute tolerance on singular values.
 pub const DEFAULT_TOLERANCE: f64 = 1e-9;
@@ -161,14 +159,19 @@ pub fn pseudo_inverse<const R: usize, const C: usize>(
 ) -> Result<PseudoInverse<R, C>, HierarchyError> {
     check_tolerance(tolerance)?;
     check_finite(a, 0, "A")?;
-    // One level with nothing above it: the columns of Aᵀ are A's rows.
-    let w: [[f64; C]; R] = core::array::from_fn(|i| core::array::from_fn(|j| a[(i, j)]));
-    let f = Factor::<R, C>::new(&w, R, 0, tolerance);
+    // One level with nothing above it: the columns of Aᵀ are A's rows, and
+    // A† = Σᵢ Q eᵢ gᵢᵀ.
+    let mut w: [[f64; C]; R] = core::array::from_fn(|i| core::array::from_fn(|j| a[(i, j)]));
+    let f = Factor::<R, C>::new(&mut w, R, C, tolerance);
+    let columns = f.columns(f.rank());
     let mut matrix = SMatrix::<f64, C, R>::zeros();
-    for j in 0..R {
-        let mut e = [0.0; R];
-        e[j] = 1.0;
-        matrix.set_column(j, &SVector::from(f.solve(&e)));
+    for (i, column) in columns.iter().enumerate().take(f.rank()) {
+        let column = SVector::<f64, C>::from(*column);
+        for j in 0..R {
+            let mut e = [0.0; R];
+            e[j] = 1.0;
+            matrix.column_mut(j).axpy(f.weight(i, &e), &column, 1.0);
+        }
     }
     if !matrix.iter().all(|v| v.is_finite()) {
         return Err(HierarchyError::Overflow { level: 0 });
@@ -217,10 +220,11 @@ pub struct Level<const M: usize, const N: usize> {
 pub struct Hierarchy<const N: usize> {
     tolerance: f64,
     qdd: SVector<f64, N>,
-    /// `Q`: its columns `basis.len()..N` span the common null space.
-    basis: Reflectors<N, N>,
-    /// Dimension of the common null space (`N − basis.len()`, or 0 once an
-    /// identity task has used it all).
+    /// Orthonormal basis of the common null space in its first `free`
+    /// columns (`z[c]` = column `c`); unused while `identity`.
+    z: [[f64; N]; N],
+    /// No level has used a direction yet: the basis is `I`.
+    identity: bool,
     free: usize,
     levels: usize,
 }
@@ -232,7 +236,8 @@ impl<const N: usize> Hierarchy<N> {
         Ok(Self {
             tolerance,
             qdd: SVector::zeros(),
-            basis: Reflectors::new(),
+            z: [[0.0; N]; N],
+            identity: true,
             free: N,
             levels: 0,
         })
@@ -246,7 +251,7 @@ impl<const N: usize> Hierarchy<N> {
     /// Start a new solve: `q̈₀ = 0`, `N₀ = I`.
     pub fn reset(&mut self) {
         self.qdd = SVector::zeros();
-        self.basis.clear();
+        self.identity = true;
         self.free = N;
         self.levels = 0;
     }
@@ -263,12 +268,27 @@ impl<const N: usize> Hierarchy<N> {
 
     /// The projector `Nᵢ` of eq. (8) after the levels added so far.
     pub fn null_space_projector(&self) -> SMatrix<f64, N, N> {
+        if self.identity {
+            return SMatrix::identity();
+        }
         let mut p = SMatrix::<f64, N, N>::zeros();
-        for c in N - self.free..N {
-            let z = SVector::from(self.basis.column(c));
-            p += z * z.transpose();
+        for zc in self.z.iter().take(self.free) {
+            let zc = SVector::from(*zc);
+            p += zc * zc.transpose();
         }
         p
+    }
+
+    /// `Z x`: a vector of the free coordinates in joint space.
+    fn to_joint_space(&self, x: &[f64; N]) -> [f64; N] {
+        if self.identity {
+            return *x;
+        }
+        let mut y = [0.0f64; N];
+        for (zc, &xc) in self.z.iter().zip(x).take(self.free) {
+            axpy(xc, zc, &mut y);
+        }
+        y
     }
 
     /// Add the next level, `A q̈ = b` on the rows in `rows`, by eqs. (7)–(8).
@@ -283,9 +303,9 @@ impl<const N: usize> Hierarchy<N> {
         let level = self.levels + 1;
         check_finite(a, level, "A")?;
         check_finite(b, level, "b")?;
-        // The active rows in the basis' coordinates, Qᵀ aᵢ (rows `first..`
-        // of them form Bᵀ = (A Z)ᵀ), and the targets bᵢ − aᵢ q̈.
-        let first = N - self.free;
+        // The active rows in the free coordinates, Zᵀ aᵢ (the columns of
+        // Bᵀ = (A Z)ᵀ), and the targets bᵢ − aᵢ q̈.
+        let free = self.free;
         let qdd: [f64; N] = self.qdd.into();
         let mut w = [[0.0f64; N]; M];
         let mut t = [0.0f64; M];
@@ -294,23 +314,38 @@ impl<const N: usize> Hierarchy<N> {
             if rows.contains(i) {
                 let row: [f64; N] = core::array::from_fn(|j| a[(i, j)]);
                 t[m] = b[i] - dot(&row, &qdd);
-                w[m] = row;
+                if self.identity {
+                    w[m] = row;
+                } else {
+                    for (wc, zc) in w[m].iter_mut().zip(&self.z).take(free) {
+                        *wc = dot(zc, &row);
+                    }
+                }
                 m += 1;
             }
         }
-        let (contribution, rank, sigma_min) = if m == 0 || self.free == 0 {
+        let (contribution, rank, sigma_min) = if m == 0 || free == 0 {
             (SVector::zeros(), 0, 0.0)
         } else {
-            self.basis.apply_qt_to_each(&mut w, m);
             // q̈ += Z (A Z)† (b − A q̈),  Z ← Z null(A Z).
-            let f = Factor::<M, N>::new(&w, m, first, self.tolerance);
-            let mut y = f.solve(&t);
-            self.basis.apply_q(&mut y);
+            let f = Factor::<M, N>::new(&mut w, m, free, self.tolerance);
+            let p = f.rank();
+            let mut columns = f.columns(free);
+            if !self.identity {
+                for col in columns.iter_mut().take(free) {
+                    *col = self.to_joint_space(col);
+                }
+            }
+            let mut y = [0.0f64; N];
+            for (i, col) in columns.iter().enumerate().take(p) {
+                axpy(f.weight(i, &t), col, &mut y);
+            }
             let contribution = SVector::from(y);
             self.accept(level, contribution)?;
-            f.extend_basis(&mut self.basis);
-            self.free = N - self.basis.len();
-            (contribution, f.rank(), f.sigma_min())
+            self.z[..free - p].copy_from_slice(&columns[p..free]);
+            self.identity = false;
+            self.free = free - p;
+            (contribution, p, f.sigma_min())
         };
         self.levels = level;
         let mut residual = SVector::<f64, M>::zeros();
@@ -327,7 +362,8 @@ impl<const N: usize> Hierarchy<N> {
 
     /// Add the next level with `A = I`, `q̈ = b` (the paper's level 3, eq.
     /// (38)): since `Nᵢ₋₁† = Nᵢ₋₁` it is just the projection
-    /// `q̈ += Nᵢ₋₁ (b − q̈)`, and it uses up the whole null space.
+    /// `q̈ += Nᵢ₋₁ (b − q̈) = Z Zᵀ (b − q̈)`, and it uses up the whole null
+    /// space.
     pub fn add_identity_task(
         &mut self,
         b: &SVector<f64, N>,
@@ -335,33 +371,18 @@ impl<const N: usize> Hierarchy<N> {
         let level = self.levels + 1;
         check_finite(b, level, "b")?;
         let r = self.free;
-        let contribution = if r == 0 {
-            SVector::zeros()
+        let x: [f64; N] = (b - self.qdd).into();
+        let contribution = if self.identity {
+            SVector::from(x)
         } else {
-            let x: [f64; N] = (b - self.qdd).into();
             let mut y = [0.0f64; N];
-            if r <= N - r {
-                // Z Zᵀ x with Z's r columns formed (independent chains).
-                let z: [[f64; N]; N] = core::array::from_fn(|c| {
-                    if c < r {
-                        self.basis.column(N - r + c)
-                    } else {
-                        [0.0; N]
-                    }
-                });
-                for zc in z.iter().take(r) {
-                    reflectors::axpy(dot(zc, &x), zc, &mut y);
-                }
-            } else {
-                // Into the basis' coordinates, keep the free ones, back.
-                y = x;
-                self.basis.apply_qt(&mut y);
-                y[..N - r].fill(0.0);
-                self.basis.apply_q(&mut y);
+            for zc in self.z.iter().take(r) {
+                axpy(dot(zc, &x), zc, &mut y);
             }
             SVector::from(y)
         };
         self.accept(level, contribution)?;
+        self.identity = false;
         self.free = 0;
         self.levels = level;
         Ok(Level {

@@ -10,16 +10,18 @@
 //! Vectors are whole `[f64; L]` arrays (zero-padded): fixed-length loops that
 //! the compiler unrolls and vectorises, with no bounds to check.
 
-/// `Σ aᵢ bᵢ` with four partial sums (a shorter dependency chain than one
-/// running sum; the order of additions is fixed, so results are
-/// reproducible).
+/// `Σ aᵢ bᵢ` with two partial sums, over even and odd `i`: a shorter
+/// dependency chain than one running sum, in the pairs that SSE2 loads and
+/// stores (so a vector just written by [`axpy`] is read back without a
+/// store-forwarding stall). The order of additions is fixed, so results
+/// are reproducible.
 #[inline(always)]
 pub(crate) fn dot<const L: usize>(a: &[f64; L], b: &[f64; L]) -> f64 {
-    let mut acc = [0.0f64; 4];
+    let mut acc = [0.0f64; 2];
     for i in 0..L {
-        acc[i % 4] += a[i] * b[i];
+        acc[i % 2] += a[i] * b[i];
     }
-    (acc[0] + acc[1]) + (acc[2] + acc[3])
+    acc[0] + acc[1]
 }
 
 /// `y ← y + α x`.
@@ -78,11 +80,6 @@ impl<const L: usize, const K: usize> Reflectors<L, K> {
         }
     }
 
-    /// Number of reflectors.
-    pub(crate) fn len(&self) -> usize {
-        self.len
-    }
-
     /// Drop every reflector.
     pub(crate) fn clear(&mut self) {
         self.len = 0;
@@ -97,28 +94,29 @@ impl<const L: usize, const K: usize> Reflectors<L, K> {
         }
     }
 
-    /// Append the first `count` reflectors of `other`.
-    pub(crate) fn extend<const K2: usize>(&mut self, other: &Reflectors<L, K2>, count: usize) {
-        for j in 0..count.min(other.len) {
-            self.push(&other.v[j], other.beta[j]);
-        }
-    }
-
     /// `x ← Qᵀ x`.
+    #[inline(always)]
     pub(crate) fn apply_qt(&self, x: &mut [f64; L]) {
         for j in 0..self.len {
             reflect(&self.v[j], self.beta[j], x);
         }
     }
 
-    /// `xᵢ ← Qᵀ xᵢ` for the first `count` vectors, reflector by reflector
-    /// (the vectors are independent, so their work overlaps).
-    pub(crate) fn apply_qt_to_each<const C: usize>(&self, xs: &mut [[f64; L]; C], count: usize) {
-        for j in 0..self.len {
-            for x in xs.iter_mut().take(count) {
-                reflect(&self.v[j], self.beta[j], x);
+    /// The first `count` columns of `Q`, formed reflector by reflector
+    /// (backward accumulation: the columns are independent, so their work
+    /// overlaps; `Hⱼ e_c = e_c` for `j > c`, so `Hⱼ` acts on columns `≥ j`).
+    pub(crate) fn columns(&self, count: usize) -> [[f64; L]; L] {
+        let count = count.min(L);
+        let mut q = [[0.0f64; L]; L];
+        for (c, col) in q.iter_mut().enumerate().take(count) {
+            col[c] = 1.0;
+        }
+        for j in (0..self.len.min(count)).rev() {
+            for col in q.iter_mut().take(count).skip(j) {
+                reflect(&self.v[j], self.beta[j], col);
             }
         }
+        q
     }
 
     /// `x ← Q x`.
@@ -126,20 +124,23 @@ impl<const L: usize, const K: usize> Reflectors<L, K> {
         self.apply_q_first(self.len, x);
     }
 
-    /// `x ← H₀ ⋯ H_{count−1} x`: `Q` of the first `count` reflectors.
-    pub(crate) fn apply_q_first(&self, count: usize, x: &mut [f64; L]) {
+    /// `x ← H₀ ⋯ H_{count−1} x`.
+    #[inline(always)]
+    fn apply_q_first(&self, count: usize, x: &mut [f64; L]) {
         for j in (0..count.min(self.len)).rev() {
             reflect(&self.v[j], self.beta[j], x);
         }
     }
 
-    /// Column `c` of `Q`.
+    /// Column `c` of `Q` (`Hⱼ e_c = e_c` for `j > c`, so only the first
+    /// `c + 1` reflectors act).
+    #[cfg(test)]
     pub(crate) fn column(&self, c: usize) -> [f64; L] {
         let mut e = [0.0; L];
         if c < L {
             e[c] = 1.0;
         }
-        self.apply_q(&mut e);
+        self.apply_q_first(c + 1, &mut e);
         e
     }
 }
