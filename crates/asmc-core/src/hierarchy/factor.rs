@@ -348,17 +348,22 @@ fn upper_inverse<const K: usize>(
     if (0..k).any(|i| libm::fabs(u(i, i)) <= tol || u(i, i).is_nan()) {
         return None;
     }
+    // The reciprocals of the diagonal first: they are independent, and the
+    // back substitutions below then chain multiplications, not divisions.
+    let mut d = [0.0f64; K];
+    for (i, di) in d.iter_mut().enumerate().take(k) {
+        *di = 1.0 / u(i, i);
+    }
     let mut f2 = 0.0;
     for j in 0..k {
-        let d = 1.0 / u(j, j);
-        inv[j][j] = d;
-        f2 += d * d;
+        inv[j][j] = d[j];
+        f2 += d[j] * d[j];
         for i in (0..j).rev() {
             let mut s = 0.0;
             for l in i + 1..=j {
                 s += u(i, l) * inv[j][l];
             }
-            let x = -s / u(i, i);
+            let x = -s * d[i];
             inv[j][i] = x;
             f2 += x * x;
         }
