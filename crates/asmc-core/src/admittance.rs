@@ -32,7 +32,6 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 
-use crate::Chain;
 use crate::asmc::{
     ConfigError, Diagnostics, Fault, Input, Output, Phase, Posture, Safety, check_finite,
     check_input, hierarchy_for, reference_derivatives, reference_pose, wrap_pose_difference,
@@ -41,6 +40,7 @@ use crate::constraints::{ContactTargets, LEVEL1_ROWS, constraint_values};
 use crate::hierarchy::{Hierarchy, RowMask};
 use crate::jacobian_error::with_jacobian_error;
 use crate::kinematics::{rpy_rate_matrix, rpy_rate_matrix_inverse};
+use crate::{Chain, Kinematics};
 
 /// Parameters of [`Admittance`], SI units; [`AdmittanceConfig::paper`] holds
 /// §7.1.
@@ -150,6 +150,8 @@ pub struct Admittance<const N: usize> {
     hierarchy: Hierarchy<N>,
     /// `pref`, `ṗref` of the previous tick.
     history: Option<(Vector6<f64>, Vector6<f64>)>,
+    /// Per-tick kinematics storage (filled in place, not moved).
+    kinematics: Kinematics<N>,
 }
 
 impl<const N: usize> Admittance<N> {
@@ -162,6 +164,7 @@ impl<const N: usize> Admittance<N> {
             config,
             hierarchy,
             history: None,
+            kinematics: Kinematics::default(),
         })
     }
 
@@ -187,9 +190,11 @@ impl<const N: usize> Admittance<N> {
     /// `x y z α β γ`, and `residual_level1` its rows z, α, β, x, y; the
     /// sliding-mode fields (`phi`, weights, gains, band) are zero.
     pub fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
-        let c = self.config;
+        let c = &self.config;
         check_input(input, &c.safety)?;
-        let k = self.chain.kinematics(&input.q, &input.qd)?;
+        self.chain
+            .kinematics_into(&input.q, &input.qd, &mut self.kinematics)?;
+        let k = &self.kinematics;
         let p = k.pose_vector();
         let jn = if c.jacobian_error == 0.0 {
             k.jacobian_tool

@@ -30,7 +30,7 @@ use crate::gains::{AdaptiveWeight, ConstraintKind, GainError, GainMode, sign};
 use crate::hierarchy::{Hierarchy, HierarchyError, RowMask};
 use crate::jacobian_error::with_jacobian_error;
 use crate::kinematics::wrap_angle;
-use crate::{Chain, KinematicsError};
+use crate::{Chain, Kinematics, KinematicsError};
 
 /// Level-2 tracking, eq. (37).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -531,6 +531,8 @@ pub struct Asmc<const N: usize> {
     weights: [AdaptiveWeight; LEVEL1_ROWS],
     history: Option<History>,
     phase: Phase,
+    /// Per-tick kinematics storage (filled in place, not moved).
+    kinematics: Kinematics<N>,
 }
 
 impl<const N: usize> Asmc<N> {
@@ -566,6 +568,7 @@ impl<const N: usize> Asmc<N> {
             weights,
             history: None,
             phase,
+            kinematics: Kinematics::default(),
         })
     }
 
@@ -605,12 +608,14 @@ impl<const N: usize> Asmc<N> {
     /// One tick: `q̈c` from the state, the wrench and the reference. On a
     /// [`Fault`] the internal state is left as it was before the call.
     pub fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
-        let c = self.config;
+        let c = &self.config;
         check_input(input, &c.safety)?;
         let f = input.wrench;
 
         // Kinematics (lines 2–3), with the Jacobian error of (45) if asked.
-        let k = self.chain.kinematics(&input.q, &input.qd)?;
+        self.chain
+            .kinematics_into(&input.q, &input.qd, &mut self.kinematics)?;
+        let k = &self.kinematics;
         let p = k.pose_vector();
         let (jn, j) = if c.jacobian_error == 0.0 {
             (k.jacobian_tool, k.analytic_jacobian()?)

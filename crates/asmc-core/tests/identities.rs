@@ -221,3 +221,28 @@ fn rpy_at_gimbal_lock_still_reproduces_the_rotation() {
         assert_eq!(rpy[2], 0.0);
     }
 }
+
+/// `kinematics_into` writes every field: storage reused from another state
+/// (here filled with garbage first) gives exactly what `kinematics` returns,
+/// also for the prismatic columns' zero angular rows.
+#[test]
+fn kinematics_into_reused_storage_equals_kinematics() {
+    let chain = mixed();
+    let mut k = chain
+        .kinematics(
+            &SVector::from([0.7, -0.3, 1.1, 0.2]),
+            &SVector::from([0.5, 0.4, -0.3, 0.2]),
+        )
+        .unwrap();
+    k.jacobian_base.fill(f64::NAN);
+    k.jacobian_tool.fill(f64::NAN);
+    for (q, qd) in [
+        ([0.1, 0.2, -0.4, 0.3], [0.3, -0.2, 0.1, 0.05]),
+        ([-1.0, 0.0, 2.0, -0.5], [0.0, 0.0, 0.0, 0.0]),
+    ] {
+        let (q, qd) = (SVector::from(q), SVector::from(qd));
+        chain.kinematics_into(&q, &qd, &mut k).unwrap();
+        assert_eq!(k, chain.kinematics(&q, &qd).unwrap());
+    }
+    assert_eq!(k.jacobian_base.fixed_view::<3, 1>(3, 1), Vector3::zeros());
+}

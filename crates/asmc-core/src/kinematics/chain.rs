@@ -64,6 +64,21 @@ pub struct Kinematics<const N: usize> {
     pub jdot_qdot_tool: Vector6<f64>,
 }
 
+impl<const N: usize> Default for Kinematics<N> {
+    /// The identity pose, zero Jacobians and accelerations (storage for
+    /// [`Chain::kinematics_into`]).
+    fn default() -> Self {
+        Self {
+            pose: IsometryMatrix3::identity().into(),
+            rpy: Vector3::zeros(),
+            jacobian_base: SMatrix::zeros(),
+            jacobian_tool: SMatrix::zeros(),
+            jdot_qdot_base: Vector6::zeros(),
+            jdot_qdot_tool: Vector6::zeros(),
+        }
+    }
+}
+
 impl<const N: usize> Kinematics<N> {
     /// `M(α, β)⁻¹` with `sin`, `cos` of `α, β` read off `⁰Rₙ` (no
     /// trigonometry): `sβ = R₀₂`, `cβ = hypot(R₀₀, R₀₁)`,
@@ -195,11 +210,27 @@ impl<const N: usize> Chain<N> {
     /// Pose, Jacobians (base, tool; analytic on demand) and `J̇ q̇` at joint
     /// positions `q` and velocities `qd` (rad, rad/s; m, m/s for prismatic
     /// joints), without heap allocation.
+    #[inline]
     pub fn kinematics(
         &self,
         q: &SVector<f64, N>,
         qd: &SVector<f64, N>,
     ) -> Result<Kinematics<N>, KinematicsError> {
+        let mut k = Kinematics::default();
+        self.kinematics_into(q, qd, &mut k)?;
+        Ok(k)
+    }
+
+    /// [`Chain::kinematics`] into caller-owned storage: the per-tick form
+    /// for a controller that keeps one [`Kinematics`] (the result is
+    /// ~0.9 KB for seven joints, and a moved result is a copy). On error
+    /// `out` is unspecified.
+    pub fn kinematics_into(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        out: &mut Kinematics<N>,
+    ) -> Result<(), KinematicsError> {
         check_finite(q, "q")?;
         check_finite(qd, "qd")?;
 
@@ -237,7 +268,7 @@ impl<const N: usize> Chain<N> {
         // revolute  J_k = [z_k × (p − o_k); z_k],
         //           J̇_k = [ż_k × (p − o_k) + z_k × (ṗ − v_k); ż_k];
         // prismatic J_k = [z_k; 0],  J̇_k = [ż_k; 0].
-        let mut j0 = SMatrix::<f64, 6, N>::zeros();
+        let j0 = &mut out.jacobian_base;
         let (mut acc_lin, mut acc_ang) = (zero, zero);
         for k in 0..N {
             let (z, zd) = (axis[k], axis_rate[k]);
@@ -251,6 +282,7 @@ impl<const N: usize> Chain<N> {
                 }
                 JointKind::Prismatic => {
                     j0.fixed_view_mut::<3, 1>(0, k).copy_from(&z);
+                    j0.fixed_view_mut::<3, 1>(3, k).fill(0.0);
                     acc_lin += zd * qd[k];
                 }
             }
@@ -259,7 +291,7 @@ impl<const N: usize> Chain<N> {
         // Tool frame: Jn = blkdiag(Rᵀ, Rᵀ) J₀, and since Ṙᵀ x = −Rᵀ (ω × x),
         // J̇n q̇ = [Rᵀ (J̇v q̇ − ω × ṗ); Rᵀ J̇ω q̇].
         let rt: Matrix3<f64> = tip.rotation.matrix().transpose();
-        let mut jn = SMatrix::<f64, 6, N>::zeros();
+        let jn = &mut out.jacobian_tool;
         jn.fixed_rows_mut::<3>(0)
             .copy_from(&(rt * j0.fixed_rows::<3>(0)));
         jn.fixed_rows_mut::<3>(3)
@@ -267,15 +299,11 @@ impl<const N: usize> Chain<N> {
         let tool_lin = rt * (acc_lin - w.cross(&p_dot));
         let tool_ang = rt * acc_ang;
 
-        let pose = Pose::from(tip);
-        Ok(Kinematics {
-            rpy: pose.rpy(),
-            pose,
-            jacobian_base: j0,
-            jacobian_tool: jn,
-            jdot_qdot_base: stack(&acc_lin, &acc_ang),
-            jdot_qdot_tool: stack(&tool_lin, &tool_ang),
-        })
+        out.pose = Pose::from(tip);
+        out.rpy = out.pose.rpy();
+        out.jdot_qdot_base = stack(&acc_lin, &acc_ang);
+        out.jdot_qdot_tool = stack(&tool_lin, &tool_ang);
+        Ok(())
     }
 }
 
