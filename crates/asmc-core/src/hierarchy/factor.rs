@@ -227,6 +227,15 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         self.basis.columns(count)
     }
 
+    /// `uᵢ = gᵢ · t` for the `rank` directions: `B† t = Σᵢ uᵢ Q eᵢ`.
+    pub(crate) fn weights(&self, t: &[f64; M]) -> [f64; N] {
+        let mut u = [0.0f64; N];
+        for (ui, gi) in u.iter_mut().zip(&self.g).take(self.rank) {
+            *ui = dot(gi, t);
+        }
+        u
+    }
+
     /// `gᵢ · t`: the weight of direction `i` in `B† t`.
     #[inline(always)]
     pub(crate) fn weight(&self, i: usize, t: &[f64; M]) -> f64 {

@@ -34,6 +34,10 @@ use nalgebra::{SMatrix, SVector};
 use factor::Factor;
 use reflectors::{axpy, dot};
 
+/// Levels with at most this many free directions factor their block in
+/// vectors of this length instead of `N`.
+const SHORT: usize = 4;
+
 /// Default absolute tolerance on singular values.
 pub const DEFAULT_TOLERANCE: f64 = 1e-9;
 
@@ -227,6 +231,8 @@ pub struct Hierarchy<const N: usize> {
     identity: bool,
     free: usize,
     levels: usize,
+    /// The last level's contribution.
+    last: SVector<f64, N>,
 }
 
 impl<const N: usize> Hierarchy<N> {
@@ -240,6 +246,7 @@ impl<const N: usize> Hierarchy<N> {
             identity: true,
             free: N,
             levels: 0,
+            last: SVector::zeros(),
         })
     }
 
@@ -279,18 +286,6 @@ impl<const N: usize> Hierarchy<N> {
         p
     }
 
-    /// `Z x`: a vector of the free coordinates in joint space.
-    fn to_joint_space(&self, x: &[f64; N]) -> [f64; N] {
-        if self.identity {
-            return *x;
-        }
-        let mut y = [0.0f64; N];
-        for (zc, &xc) in self.z.iter().zip(x).take(self.free) {
-            axpy(xc, zc, &mut y);
-        }
-        y
-    }
-
     /// Add the next level, `A q̈ = b` on the rows in `rows`, by eqs. (7)–(8).
     /// `M ≤ 64` (checked at compile time).
     pub fn add_task<const M: usize>(
@@ -303,49 +298,33 @@ impl<const N: usize> Hierarchy<N> {
         let level = self.levels + 1;
         check_finite(a, level, "A")?;
         check_finite(b, level, "b")?;
-        // The active rows in the free coordinates, Zᵀ aᵢ (the columns of
-        // Bᵀ = (A Z)ᵀ), and the targets bᵢ − aᵢ q̈.
-        let free = self.free;
+        // The active rows and the targets bᵢ − aᵢ q̈.
         let qdd: [f64; N] = self.qdd.into();
-        let mut w = [[0.0f64; N]; M];
+        let mut active = [[0.0f64; N]; M];
         let mut t = [0.0f64; M];
         let mut m = 0;
         for i in 0..M {
             if rows.contains(i) {
-                let row: [f64; N] = core::array::from_fn(|j| a[(i, j)]);
-                t[m] = b[i] - dot(&row, &qdd);
-                if self.identity {
-                    w[m] = row;
-                } else {
-                    for (wc, zc) in w[m].iter_mut().zip(&self.z).take(free) {
-                        *wc = dot(zc, &row);
-                    }
-                }
+                active[m] = core::array::from_fn(|j| a[(i, j)]);
+                t[m] = b[i] - dot(&active[m], &qdd);
                 m += 1;
             }
         }
-        let (contribution, rank, sigma_min) = if m == 0 || free == 0 {
+        let tol = self.tolerance;
+        let (contribution, rank, sigma_min) = if m == 0 || self.free == 0 {
             (SVector::zeros(), 0, 0.0)
+        } else if self.identity {
+            // The first level: Bᵀ = Aᵀ, and Q's columns are joint space.
+            let f = Factor::<M, N>::new(&mut active, m, N, tol);
+            let columns = f.columns(N);
+            self.commit(level, &f.weights(&t), &columns, f.rank(), N)?;
+            (self.last, f.rank(), f.sigma_min())
+        } else if self.free <= SHORT && SHORT < N {
+            // Few free directions (every level below the first, here):
+            // work on short vectors.
+            self.factor_level::<M, SHORT>(level, &active, &t, m)?
         } else {
-            // q̈ += Z (A Z)† (b − A q̈),  Z ← Z null(A Z).
-            let f = Factor::<M, N>::new(&mut w, m, free, self.tolerance);
-            let p = f.rank();
-            let mut columns = f.columns(free);
-            if !self.identity {
-                for col in columns.iter_mut().take(free) {
-                    *col = self.to_joint_space(col);
-                }
-            }
-            let mut y = [0.0f64; N];
-            for (i, col) in columns.iter().enumerate().take(p) {
-                axpy(f.weight(i, &t), col, &mut y);
-            }
-            let contribution = SVector::from(y);
-            self.accept(level, contribution)?;
-            self.z[..free - p].copy_from_slice(&columns[p..free]);
-            self.identity = false;
-            self.free = free - p;
-            (contribution, p, f.sigma_min())
+            self.factor_level::<M, N>(level, &active, &t, m)?
         };
         self.levels = level;
         let mut residual = SVector::<f64, M>::zeros();
@@ -358,6 +337,62 @@ impl<const N: usize> Hierarchy<N> {
             rank,
             sigma_min,
         })
+    }
+
+    /// `q̈ += Z (A Z)† (b − A q̈)`, `Z ← Z null(A Z)` for the `m` active
+    /// rows below the first level, with the block in `L`-vectors
+    /// (`L ≥ free`); returns the contribution, the rank and the smallest
+    /// singular value.
+    fn factor_level<const M: usize, const L: usize>(
+        &mut self,
+        level: usize,
+        active: &[[f64; N]; M],
+        t: &[f64; M],
+        m: usize,
+    ) -> Result<(SVector<f64, N>, usize, f64), HierarchyError> {
+        let free = self.free.min(L);
+        // The columns of Bᵀ = (A Z)ᵀ: Zᵀ aᵢ.
+        let mut w = [[0.0f64; L]; M];
+        for (wi, ai) in w.iter_mut().zip(active).take(m) {
+            for (wc, zc) in wi.iter_mut().zip(&self.z).take(free) {
+                *wc = dot(zc, ai);
+            }
+        }
+        let f = Factor::<M, L>::new(&mut w, m, free, self.tolerance);
+        // The level's directions and null space in joint space: Z Q e_c.
+        let local = f.columns(free);
+        let mut columns = [[0.0f64; N]; N];
+        for (col, lc) in columns.iter_mut().zip(&local).take(free) {
+            for (zl, &x) in self.z.iter().zip(lc).take(free) {
+                axpy(x, zl, col);
+            }
+        }
+        let u = f.weights(t);
+        let mut weights = [0.0f64; N];
+        weights[..f.rank()].copy_from_slice(&u[..f.rank()]);
+        self.commit(level, &weights, &columns, f.rank(), free)?;
+        Ok((self.last, f.rank(), f.sigma_min()))
+    }
+
+    /// `q̈ += Σᵢ uᵢ cᵢ` over the level's `p` directions `cᵢ` (joint space),
+    /// and the rest of the `free` columns become the null-space basis.
+    fn commit(
+        &mut self,
+        level: usize,
+        weights: &[f64; N],
+        columns: &[[f64; N]; N],
+        p: usize,
+        free: usize,
+    ) -> Result<(), HierarchyError> {
+        let mut y = [0.0f64; N];
+        for (col, &u) in columns.iter().zip(weights).take(p) {
+            axpy(u, col, &mut y);
+        }
+        self.accept(level, SVector::from(y))?;
+        self.z[..free - p].copy_from_slice(&columns[p..free]);
+        self.identity = false;
+        self.free = free - p;
+        Ok(())
     }
 
     /// Add the next level with `A = I`, `q̈ = b` (the paper's level 3, eq.
@@ -404,6 +439,7 @@ impl<const N: usize> Hierarchy<N> {
             return Err(HierarchyError::Overflow { level });
         }
         self.qdd = qdd;
+        self.last = contribution;
         Ok(())
     }
 }
