@@ -617,10 +617,12 @@ impl<const N: usize> Asmc<N> {
             .kinematics_into(&input.q, &input.qd, &mut self.kinematics)?;
         let k = &self.kinematics;
         let p = k.pose_vector();
+        let jn_with_error;
         let (jn, j) = if c.jacobian_error == 0.0 {
-            (k.jacobian_tool, k.analytic_jacobian()?)
+            (&k.jacobian_tool, k.analytic_jacobian()?)
         } else {
-            let jn = with_jacobian_error(&k.jacobian_tool, c.jacobian_error);
+            jn_with_error = with_jacobian_error(&k.jacobian_tool, c.jacobian_error);
+            let jn = &jn_with_error;
             let r = k.pose.rotation.matrix();
             let mut jb = SMatrix::<f64, 6, N>::zeros();
             jb.fixed_rows_mut::<3>(0)
