@@ -673,9 +673,9 @@ impl<const N: usize> Asmc<N> {
                     w.update(values.phi[i], c.ts);
                 }
                 let wv = SVector::<f64, LEVEL1_ROWS>::from_fn(|i, _| weights[i].weight());
-                level1_task(&jn, &f, &values, &c.targets, &wv, c.u_plus)
+                level1_task(jn, &f, &values, &c.targets, &wv, c.u_plus)
             }
-            Phase::Approach => approach_task(&jn, &input.qd, &c.approach),
+            Phase::Approach => approach_task(jn, &input.qd, &c.approach),
         };
 
         // Level 2, eq. (37), with wrapped and bounded errors.
