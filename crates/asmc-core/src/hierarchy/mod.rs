@@ -452,11 +452,21 @@ fn check_tolerance(tolerance: f64) -> Result<(), HierarchyError> {
     }
 }
 
+#[allow(clippy::eq_op)] // x − x: 0 or NaN, on purpose
 fn check_finite<const R: usize, const C: usize>(
     a: &SMatrix<f64, R, C>,
     level: usize,
     argument: &'static str,
 ) -> Result<(), HierarchyError> {
+    // The common case without a branch per element: x − x is 0 for a
+    // finite x and NaN otherwise, and a NaN survives the sum.
+    let mut acc = [0.0f64; 2];
+    for (k, &v) in a.as_slice().iter().enumerate() {
+        acc[k % 2] += v - v;
+    }
+    if acc[0] + acc[1] == 0.0 {
+        return Ok(());
+    }
     // Column-major: element k is in row k mod R; report the first bad row.
     let bad = a
         .as_slice()
