@@ -231,8 +231,6 @@ pub struct Hierarchy<const N: usize> {
     identity: bool,
     free: usize,
     levels: usize,
-    /// The last level's contribution.
-    last: SVector<f64, N>,
 }
 
 impl<const N: usize> Hierarchy<N> {
@@ -246,7 +244,6 @@ impl<const N: usize> Hierarchy<N> {
             identity: true,
             free: N,
             levels: 0,
-            last: SVector::zeros(),
         })
     }
 
@@ -317,8 +314,8 @@ impl<const N: usize> Hierarchy<N> {
             // The first level: Bᵀ = Aᵀ, and Q's columns are joint space.
             let f = Factor::<M, N>::new(&mut active, m, N, tol);
             let columns = f.columns(N);
-            self.commit(level, &f.weights(&t), &columns, f.rank(), N)?;
-            (self.last, f.rank(), f.sigma_min())
+            let contribution = self.commit(level, &f.weights(&t), &columns, f.rank(), N)?;
+            (contribution, f.rank(), f.sigma_min())
         } else if self.free <= SHORT && SHORT < N {
             // Few free directions (every level below the first, here):
             // work on short vectors.
@@ -370,12 +367,13 @@ impl<const N: usize> Hierarchy<N> {
         let u = f.weights(t);
         let mut weights = [0.0f64; N];
         weights[..f.rank()].copy_from_slice(&u[..f.rank()]);
-        self.commit(level, &weights, &columns, f.rank(), free)?;
-        Ok((self.last, f.rank(), f.sigma_min()))
+        let contribution = self.commit(level, &weights, &columns, f.rank(), free)?;
+        Ok((contribution, f.rank(), f.sigma_min()))
     }
 
     /// `q̈ += Σᵢ uᵢ cᵢ` over the level's `p` directions `cᵢ` (joint space),
-    /// and the rest of the `free` columns become the null-space basis.
+    /// and the rest of the `free` columns become the null-space basis; returns
+    /// the level's contribution.
     fn commit(
         &mut self,
         level: usize,
@@ -383,16 +381,17 @@ impl<const N: usize> Hierarchy<N> {
         columns: &[[f64; N]; N],
         p: usize,
         free: usize,
-    ) -> Result<(), HierarchyError> {
+    ) -> Result<SVector<f64, N>, HierarchyError> {
         let mut y = [0.0f64; N];
         for (col, &u) in columns.iter().zip(weights).take(p) {
             axpy(u, col, &mut y);
         }
-        self.accept(level, SVector::from(y))?;
+        let contribution = SVector::from(y);
+        self.accept(level, contribution)?;
         self.z[..free - p].copy_from_slice(&columns[p..free]);
         self.identity = false;
         self.free = free - p;
-        Ok(())
+        Ok(contribution)
     }
 
     /// Add the next level with `A = I`, `q̈ = b` (the paper's level 3, eq.
@@ -439,7 +438,6 @@ impl<const N: usize> Hierarchy<N> {
             return Err(HierarchyError::Overflow { level });
         }
         self.qdd = qdd;
-        self.last = contribution;
         Ok(())
     }
 }
