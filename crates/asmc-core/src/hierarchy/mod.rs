@@ -324,9 +324,10 @@ impl<const N: usize> Hierarchy<N> {
             self.factor_level::<M, N>(level, &active, &t, m)?
         };
         self.levels = level;
+        let aq = a * self.qdd;
         let mut residual = SVector::<f64, M>::zeros();
         for i in (0..M).filter(|&i| rows.contains(i)) {
-            residual[i] = (a.row(i) * self.qdd)[0] - b[i];
+            residual[i] = aq[i] - b[i];
         }
         Ok(Level {
             contribution,
