@@ -1,11 +1,10 @@
-//! An orthogonal matrix kept as Householder reflectors: the implicit
-//! orthonormal basis of the hierarchy's common null space.
+//! Householder reflectors and the small vector kernels under them: one
+//! level's orthogonal factor `Q = H₀ H₁ ⋯ H_{k−1}` in
+//! [`Factor`](super::factor::Factor).
 //!
-//! `Q = H₀ H₁ ⋯ H_{k−1}` with `Hⱼ = I − βⱼ vⱼ vⱼᵀ` and `vⱼ` zero above row
-//! `j`. After `k` directions have been used by the levels so far, columns
-//! `k..L` of `Q` are an orthonormal basis `Z` of the common null space, so
-//! `Nₖ = Z Zᵀ` of eq. (8) is never formed: a vector moves into the basis'
-//! coordinates with `Qᵀ x` and back with `Q y`, `4 L` flops per reflector.
+//! `Hⱼ = I − βⱼ vⱼ vⱼᵀ` with `vⱼ` zero above row `j`: the first `k` columns
+//! of `Q` are the directions a level uses, the others its null space
+//! (formed with [`Reflectors::columns`]); `4 L` flops per reflection.
 //!
 //! Vectors are whole `[f64; L]` arrays (zero-padded): fixed-length loops that
 //! the compiler unrolls and vectorises, with no bounds to check.
