@@ -222,7 +222,8 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         self.basis.column(c)
     }
 
-    /// The first `count` columns of `Q` (see [`Factor::column`]).
+    /// The first `count` columns of `Q`: the directions used, then the
+    /// level's null space.
     pub(crate) fn columns(&self, count: usize) -> [[f64; N]; N] {
         self.basis.columns(count)
     }
