@@ -613,8 +613,8 @@ impl<const N: usize> Asmc<N> {
         let f = input.wrench;
 
         // Kinematics (lines 2–3), with the Jacobian error of (45) if asked.
-        self.chain
-            .kinematics_into(&input.q, &input.qd, &mut self.kinematics)?;
+        // (J̇ q̇ is not used by the ASMC: level 2 is eq. (37) as printed.)
+        self.chain.jacobians_into(&input.q, &mut self.kinematics)?;
         let k = &self.kinematics;
         let p = k.pose_vector();
         let jn_with_error;

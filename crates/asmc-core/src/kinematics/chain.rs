@@ -231,8 +231,32 @@ impl<const N: usize> Chain<N> {
         qd: &SVector<f64, N>,
         out: &mut Kinematics<N>,
     ) -> Result<(), KinematicsError> {
+        self.fill::<true>(q, qd, out)
+    }
+
+    /// The pose and the Jacobians only, for a controller that needs no
+    /// `J̇ q̇` (the ASMC tick): both `jdot_qdot_*` are set to NaN.
+    pub(crate) fn jacobians_into(
+        &self,
+        q: &SVector<f64, N>,
+        out: &mut Kinematics<N>,
+    ) -> Result<(), KinematicsError> {
+        self.fill::<false>(q, &SVector::zeros(), out)
+    }
+
+    /// [`Chain::kinematics_into`], with the velocity terms (`RATES`) or
+    /// without.
+    #[inline(always)]
+    fn fill<const RATES: bool>(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        out: &mut Kinematics<N>,
+    ) -> Result<(), KinematicsError> {
         check_finite(q, "q")?;
-        check_finite(qd, "qd")?;
+        if RATES {
+            check_finite(qd, "qd")?;
+        }
 
         // Forward pass: each joint's child-frame origin o_k and axis z_k (base
         // frame), with the velocity v_k of o_k, the child link's angular
@@ -249,16 +273,18 @@ impl<const N: usize> Chain<N> {
             t *= joint.transform(q[k]);
             let o = t.translation.vector;
             let z = t.rotation * joint.axis.into_inner(); // column 2 for z axes
-            let mut v = v_prev + w.cross(&(o - o_prev));
-            match joint.kind {
-                JointKind::Revolute => w += z * qd[k],
-                JointKind::Prismatic => v += z * qd[k],
-            }
             origin[k] = o;
             axis[k] = z;
-            vel[k] = v;
-            axis_rate[k] = w.cross(&z);
-            (o_prev, v_prev) = (o, v);
+            if RATES {
+                let mut v = v_prev + w.cross(&(o - o_prev));
+                match joint.kind {
+                    JointKind::Revolute => w += z * qd[k],
+                    JointKind::Prismatic => v += z * qd[k],
+                }
+                vel[k] = v;
+                axis_rate[k] = w.cross(&z);
+                (o_prev, v_prev) = (o, v);
+            }
         }
         let tip = t * self.tip_offset;
         let p = tip.translation.vector;
@@ -277,13 +303,17 @@ impl<const N: usize> Chain<N> {
                     let r = p - origin[k];
                     j0.fixed_view_mut::<3, 1>(0, k).copy_from(&z.cross(&r));
                     j0.fixed_view_mut::<3, 1>(3, k).copy_from(&z);
-                    acc_lin += (zd.cross(&r) + z.cross(&(p_dot - vel[k]))) * qd[k];
-                    acc_ang += zd * qd[k];
+                    if RATES {
+                        acc_lin += (zd.cross(&r) + z.cross(&(p_dot - vel[k]))) * qd[k];
+                        acc_ang += zd * qd[k];
+                    }
                 }
                 JointKind::Prismatic => {
                     j0.fixed_view_mut::<3, 1>(0, k).copy_from(&z);
                     j0.fixed_view_mut::<3, 1>(3, k).fill(0.0);
-                    acc_lin += zd * qd[k];
+                    if RATES {
+                        acc_lin += zd * qd[k];
+                    }
                 }
             }
         }
@@ -296,13 +326,17 @@ impl<const N: usize> Chain<N> {
             .copy_from(&(rt * j0.fixed_rows::<3>(0)));
         jn.fixed_rows_mut::<3>(3)
             .copy_from(&(rt * j0.fixed_rows::<3>(3)));
-        let tool_lin = rt * (acc_lin - w.cross(&p_dot));
-        let tool_ang = rt * acc_ang;
-
         out.pose = Pose::from(tip);
         out.rpy = out.pose.rpy();
-        out.jdot_qdot_base = stack(&acc_lin, &acc_ang);
-        out.jdot_qdot_tool = stack(&tool_lin, &tool_ang);
+        if RATES {
+            let tool_lin = rt * (acc_lin - w.cross(&p_dot));
+            let tool_ang = rt * acc_ang;
+            out.jdot_qdot_base = stack(&acc_lin, &acc_ang);
+            out.jdot_qdot_tool = stack(&tool_lin, &tool_ang);
+        } else {
+            out.jdot_qdot_base = Vector6::repeat(f64::NAN);
+            out.jdot_qdot_tool = Vector6::repeat(f64::NAN);
+        }
         Ok(())
     }
 }
@@ -318,5 +352,51 @@ fn check_finite<const N: usize>(
     match x.iter().position(|v| !v.is_finite()) {
         Some(index) => Err(KinematicsError::NonFinite { argument, index }),
         None => Ok(()),
+    }
+}
+
+#[cfg(all(test, feature = "std"))]
+mod tests {
+    use super::*;
+
+    /// Revolute about a skew axis, prismatic, revolute about z.
+    const URDF: &str = r#"<robot name="t">
+      <link name="a"/><link name="b"/><link name="c"/><link name="d"/>
+      <joint name="j1" type="revolute"><parent link="a"/><child link="b"/>
+        <origin xyz="0.1 0 0.2" rpy="0.3 -0.2 0.1"/><axis xyz="0 1 1"/>
+        <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+      <joint name="j2" type="prismatic"><parent link="b"/><child link="c"/>
+        <origin xyz="0 0.3 0" rpy="0 0.5 0"/><axis xyz="1 0 0.3"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="j3" type="revolute"><parent link="c"/><child link="d"/>
+        <origin xyz="0 0 0.15"/><axis xyz="0 0 1"/>
+        <limit lower="-3" upper="3" effort="1" velocity="1"/></joint>
+    </robot>"#;
+
+    /// The ASMC's kinematics without velocity terms: the pose and both
+    /// Jacobians exactly as the full computation gives them, `J̇ q̇` NaN.
+    #[test]
+    fn jacobians_into_matches_kinematics_without_the_rates() {
+        let chain = Chain::<3>::from_urdf_str(URDF, "a", "d").expect("chain");
+        let (q, qd) = (
+            SVector::from([0.4, -0.2, 1.1]),
+            SVector::from([0.3, 0.5, -0.7]),
+        );
+        let full = chain.kinematics(&q, &qd).expect("kinematics");
+        let mut k = Kinematics::default();
+        chain.jacobians_into(&q, &mut k).expect("jacobians");
+        assert_eq!(k.pose, full.pose);
+        assert_eq!(k.rpy, full.rpy);
+        assert_eq!(k.jacobian_base, full.jacobian_base);
+        assert_eq!(k.jacobian_tool, full.jacobian_tool);
+        assert!(
+            k.jdot_qdot_base
+                .iter()
+                .chain(&k.jdot_qdot_tool)
+                .all(|v| v.is_nan())
+        );
+        let mut bad = q;
+        bad[1] = f64::NAN;
+        assert!(chain.jacobians_into(&bad, &mut k).is_err());
     }
 }
