@@ -228,6 +228,11 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         self.basis.columns(count)
     }
 
+    /// The functionals `gᵢ` (the first `rank` count).
+    pub(crate) fn functionals(&self) -> &[[f64; M]; N] {
+        &self.g
+    }
+
     /// `uᵢ = gᵢ · t` for the `rank` directions: `B† t = Σᵢ uᵢ Q eᵢ`.
     pub(crate) fn weights(&self, t: &[f64; M]) -> [f64; N] {
         let mut u = [0.0f64; N];
@@ -235,12 +240,6 @@ impl<const M: usize, const N: usize> Factor<M, N> {
             *ui = dot(gi, t);
         }
         u
-    }
-
-    /// `gᵢ · t`: the weight of direction `i` in `B† t`.
-    #[inline(always)]
-    pub(crate) fn weight(&self, i: usize, t: &[f64; M]) -> f64 {
-        dot(&self.g[i.min(N - 1)], t)
     }
 }
 
@@ -478,7 +477,7 @@ mod tests {
     ) -> nalgebra::DVector<f64> {
         let mut y = [0.0; L];
         for i in 0..f.rank() {
-            axpy(f.weight(i, t), &f.column(i), &mut y);
+            axpy(f.weights(t)[i], &f.column(i), &mut y);
         }
         assert!(
             y[free..].iter().all(|&v| v == 0.0),

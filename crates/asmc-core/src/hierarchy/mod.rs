@@ -169,12 +169,10 @@ pub fn pseudo_inverse<const R: usize, const C: usize>(
     let f = Factor::<R, C>::new(&mut w, R, C, tolerance);
     let columns = f.columns(f.rank());
     let mut matrix = SMatrix::<f64, C, R>::zeros();
-    for (i, column) in columns.iter().enumerate().take(f.rank()) {
+    for (column, g) in columns.iter().zip(f.functionals()).take(f.rank()) {
         let column = SVector::<f64, C>::from(*column);
-        for j in 0..R {
-            let mut e = [0.0; R];
-            e[j] = 1.0;
-            matrix.column_mut(j).axpy(f.weight(i, &e), &column, 1.0);
+        for (j, &gj) in g.iter().enumerate() {
+            matrix.column_mut(j).axpy(gj, &column, 1.0);
         }
     }
     if !matrix.iter().all(|v| v.is_finite()) {
