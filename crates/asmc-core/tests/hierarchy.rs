@@ -483,6 +483,41 @@ fn bad_inputs_are_typed_errors() {
     assert_eq!(h.null_space_dim(), 2);
 }
 
+/// Inactive rows take no part at all: a NaN there is no error and changes
+/// nothing, while the same value in an active row is an error naming it.
+#[test]
+fn inactive_rows_are_never_read() {
+    let mut g = Rng::new(5);
+    let a: SMatrix<f64, 5, N> = g.matrix();
+    let b: SVector<f64, 5> = g.vector();
+    let mut bad_a = a;
+    bad_a.row_mut(4).fill(f64::NAN);
+    let mut bad_b = b;
+    bad_b[3] = f64::INFINITY;
+    let mask = RowMask::ALL.with(3, false).with(4, false);
+    let mut h = Hierarchy::<N>::new(TOL).unwrap();
+    let clean = h.add_task(&a, &b, mask).unwrap();
+    let q = h.solution();
+    h.reset();
+    assert_eq!(h.add_task(&bad_a, &bad_b, mask).unwrap(), clean);
+    assert_eq!(h.solution(), q);
+    for (a, b, argument, row) in [
+        (&bad_a, &b, "A", 4),
+        (&a, &bad_b, "b", 3),
+        (&bad_a, &bad_b, "A", 4),
+    ] {
+        h.reset();
+        assert_eq!(
+            h.add_task(a, b, RowMask::ALL).unwrap_err(),
+            HierarchyError::NonFinite {
+                level: 1,
+                argument,
+                row
+            }
+        );
+    }
+}
+
 #[test]
 fn masked_rows_are_zero_rows_and_switch_tick_by_tick() {
     let mut g = Rng::new(3);

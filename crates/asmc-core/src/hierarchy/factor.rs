@@ -31,6 +31,7 @@
 //! Everything lives in one [`Factor`] value on the caller's stack; nothing
 //! allocates and every loop is bounded.
 
+use super::Solved;
 use super::reflectors::{Reflectors, axpy, dot, householder, reflect};
 
 /// Jacobi sweeps at most (small matrices converge in 5–10).
@@ -65,34 +66,61 @@ pub(crate) struct Factor<const M: usize, const N: usize> {
 
 impl<const M: usize, const N: usize> Factor<M, N> {
     /// Factor `Bᵀ`: rows `0..rows` of the first `m` columns of `w` (the
-    /// rows beyond must be zero). `w` is overwritten.
+    /// rows beyond must be zero), by the first path that applies. `w` is
+    /// overwritten.
     pub(crate) fn new(w: &mut [[f64; N]; M], m: usize, rows: usize, tol: f64) -> Self {
+        // Full row rank is the rule for a wide block (level 1 of a healthy
+        // tick): try without pivoting first. A tall block (more rows than
+        // free directions) always loses rank, which needs the pivoting.
+        if m <= rows {
+            let saved = *w;
+            if let Some(f) = Self::triangular(w, m, rows, tol) {
+                return f;
+            }
+            *w = saved;
+        }
+        Self::pivoted(w, m, rows, tol)
+    }
+
+    /// Step 1 alone, without pivoting: the factor if it proves full row
+    /// rank, else `None` with `w` overwritten (the caller refills it for
+    /// [`Factor::pivoted`]).
+    pub(crate) fn triangular(
+        w: &mut [[f64; N]; M],
+        m: usize,
+        rows: usize,
+        tol: f64,
+    ) -> Option<Self> {
         let (m, rows) = (m.min(M), rows.min(N));
-        let mut f = Self {
+        if m == 0 || m > rows {
+            return None;
+        }
+        let mut f = Self::empty();
+        let mut perm: [usize; M] = core::array::from_fn(|j| j);
+        f.factor(w, m, rows, false, tol, &mut perm).then_some(f)
+    }
+
+    /// Steps 1–3 with column pivoting: any block.
+    pub(crate) fn pivoted(w: &mut [[f64; N]; M], m: usize, rows: usize, tol: f64) -> Self {
+        let (m, rows) = (m.min(M), rows.min(N));
+        let mut f = Self::empty();
+        if m > 0 && rows > 0 {
+            let mut perm: [usize; M] = core::array::from_fn(|j| j);
+            f.factor(w, m, rows, true, tol, &mut perm);
+        }
+        f
+    }
+
+    /// Rank 0.
+    fn empty() -> Self {
+        Self {
             rank: 0,
             sigma_min: 0.0,
             basis: Reflectors::new(),
             g: [[0.0; M]; N],
             #[cfg(test)]
             path: Path::Empty,
-        };
-        if m == 0 || rows == 0 {
-            return f;
         }
-        let mut perm: [usize; M] = core::array::from_fn(|j| j);
-        // Full row rank is the rule for a wide block (level 1 of a healthy
-        // tick): try without pivoting first. A tall block (more rows than
-        // free directions) always loses rank, which needs the pivoting.
-        if m <= rows {
-            let saved = *w;
-            if f.factor(w, m, rows, false, tol, &mut perm) {
-                return f;
-            }
-            *w = saved;
-            f.basis.clear();
-        }
-        f.factor(w, m, rows, true, tol, &mut perm);
-        f
     }
 
     /// Steps 1–2 (and 3 when pivoting): whether the block is factored.
@@ -209,12 +237,6 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         self.rank
     }
 
-    /// Smallest singular value kept (exact on the SVD path, a lower bound
-    /// otherwise); 0 at rank 0.
-    pub(crate) fn sigma_min(&self) -> f64 {
-        self.sigma_min
-    }
-
     /// Column `c` of `Q` in the free coordinates: a direction used for
     /// `c < rank`, the level's null space beyond.
     #[cfg(test)]
@@ -241,6 +263,19 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         }
         u
     }
+
+    /// `B† t = Q [u; 0]` and the null space of `B` among the first `free`
+    /// coordinates.
+    pub(crate) fn solve(&self, t: &[f64; M], free: usize) -> Solved<N> {
+        let mut solution = self.weights(t);
+        let null = self.basis.apply_q_and_null(&mut solution, free);
+        Solved {
+            rank: self.rank,
+            sigma_min: self.sigma_min,
+            solution,
+            null,
+        }
+    }
 }
 
 /// Householder QR of `Bᵀ` (`rows × m`) in place (`R` in the upper part of
@@ -250,7 +285,7 @@ impl<const M: usize, const N: usize> Factor<M, N> {
 /// soon as the remaining block `R₂₂` is at round-off level,
 /// `‖R₂₂‖_F ≤ min(100 ε ‖Bᵀ‖_F, τ)`: the revealed rank `p`, with
 /// `σ_{p+1} ≤ ‖R₂₂‖_F ≤ τ`.
-fn factor_qr<const M: usize, const N: usize>(
+pub(super) fn factor_qr<const M: usize, const N: usize>(
     w: &mut [[f64; N]; M],
     m: usize,
     rows: usize,
@@ -346,7 +381,7 @@ fn complete_orthogonal<const M: usize, const N: usize>(
 /// `U[i][c] = u(i, c)` (`i ≤ c < k`), and `1/‖U⁻¹‖_F`, if that bound proves
 /// every singular value exceeds `tol`. `inv` must be zero.
 #[allow(clippy::needless_range_loop)] // triangular index arithmetic
-fn upper_inverse<const K: usize>(
+pub(super) fn upper_inverse<const K: usize>(
     k: usize,
     tol: f64,
     u: impl Fn(usize, usize) -> f64,

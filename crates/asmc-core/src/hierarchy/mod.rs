@@ -26,6 +26,7 @@ mod factor;
 #[cfg(feature = "std")]
 pub mod reference;
 mod reflectors;
+mod tall;
 
 use core::fmt;
 
@@ -33,10 +34,23 @@ use nalgebra::{SMatrix, SVector};
 
 use factor::Factor;
 use reflectors::{axpy, dot};
+use tall::solve_tall;
 
 /// Levels with at most this many free directions factor their block in
 /// vectors of this length instead of `N`.
 const SHORT: usize = 4;
+
+/// One level's block, solved in its free coordinates (`L`-vectors).
+struct Solved<const L: usize> {
+    /// `rank(B)`.
+    rank: usize,
+    /// The smallest singular value kept, or a lower bound of it; 0 at rank 0.
+    sigma_min: f64,
+    /// `B† t`.
+    solution: [f64; L],
+    /// An orthonormal basis of `null(B)` in its first `free − rank` columns.
+    null: [[f64; L]; L],
+}
 
 /// Default absolute tolerance on singular values.
 pub const DEFAULT_TOLERANCE: f64 = 1e-9;
@@ -88,7 +102,7 @@ impl core::error::Error for HierarchyError {}
 
 /// Which rows of a task take part in a tick; the others count as all-zero
 /// rows (`Aᵢ` row and `bᵢ` element zero), as the inactive inequality rows of
-/// eq. (14). Up to 64 rows.
+/// eq. (14), and are never read (a NaN there is no error). Up to 64 rows.
 ///
 /// ```
 /// use asmc_core::hierarchy::RowMask;
@@ -291,8 +305,6 @@ impl<const N: usize> Hierarchy<N> {
     ) -> Result<Level<M, N>, HierarchyError> {
         const { assert!(M <= 64, "a task has at most 64 rows (RowMask)") };
         let level = self.levels + 1;
-        check_finite(a, level, "A")?;
-        check_finite(b, level, "b")?;
         // The active rows and the targets bᵢ − aᵢ q̈.
         let qdd: [f64; N] = self.qdd.into();
         let mut active = [[0.0f64; N]; M];
@@ -305,15 +317,21 @@ impl<const N: usize> Hierarchy<N> {
                 m += 1;
             }
         }
-        let tol = self.tolerance;
+        // q̈ is finite, so tᵢ is finite exactly when row i of A and bᵢ are.
+        if !all_finite(&t) {
+            return Err(first_non_finite(a, b, rows, level));
+        }
         let (contribution, rank, sigma_min) = if m == 0 || self.free == 0 {
             (SVector::zeros(), 0, 0.0)
         } else if self.identity {
-            // The first level: Bᵀ = Aᵀ, and Q's columns are joint space.
-            let f = Factor::<M, N>::new(&mut active, m, N, tol);
-            let columns = f.columns(N);
-            let contribution = self.commit(level, &f.weights(&t), &columns, f.rank(), N)?;
-            (contribution, f.rank(), f.sigma_min())
+            // The first level: Bᵀ = Aᵀ in joint space.
+            let tol = self.tolerance;
+            let f = Factor::<M, N>::triangular(&mut active, m, N, tol).unwrap_or_else(|| {
+                let mut w = active_rows(a, rows);
+                Factor::pivoted(&mut w, m, N, tol)
+            });
+            let solved = f.solve(&t, N);
+            self.commit(level, &solved, N)?
         } else if self.free <= SHORT && SHORT < N {
             // Few free directions (every level below the first, here):
             // work on short vectors.
@@ -347,50 +365,78 @@ impl<const N: usize> Hierarchy<N> {
         m: usize,
     ) -> Result<(SVector<f64, N>, usize, f64), HierarchyError> {
         let free = self.free.min(L);
-        // The columns of Bᵀ = (A Z)ᵀ: Zᵀ aᵢ.
-        let mut w = [[0.0f64; L]; M];
-        for (wi, ai) in w.iter_mut().zip(active).take(m) {
-            for (wc, zc) in wi.iter_mut().zip(&self.z).take(free) {
-                *wc = dot(zc, ai);
+        let tall = if m >= free {
+            // More rows than free directions: factor B = A Z itself
+            // (columns A z_c).
+            let mut b = [[0.0f64; M]; L];
+            for (bc, zc) in b.iter_mut().zip(&self.z).take(free) {
+                for (bi, ai) in bc.iter_mut().zip(active).take(m) {
+                    *bi = dot(zc, ai);
+                }
             }
-        }
-        let f = Factor::<M, L>::new(&mut w, m, free, self.tolerance);
-        // The level's directions and null space in joint space: Z Q e_c.
-        let local = f.columns(free);
-        let mut columns = [[0.0f64; N]; N];
-        for (col, lc) in columns.iter_mut().zip(&local).take(free) {
-            for (zl, &x) in self.z.iter().zip(lc).take(free) {
-                axpy(x, zl, col);
+            solve_tall(&mut b, m, free, t, self.tolerance)
+        } else {
+            None
+        };
+        let solved = match tall {
+            Some(solved) => solved,
+            None => {
+                // Factor Bᵀ = (A Z)ᵀ, whose columns are Zᵀ aᵢ.
+                let project = || {
+                    let mut w = [[0.0f64; L]; M];
+                    for (wi, ai) in w.iter_mut().zip(active).take(m) {
+                        for (wc, zc) in wi.iter_mut().zip(&self.z).take(free) {
+                            *wc = dot(zc, ai);
+                        }
+                    }
+                    w
+                };
+                let tol = self.tolerance;
+                let mut w = project();
+                Factor::<M, L>::triangular(&mut w, m, free, tol)
+                    .unwrap_or_else(|| Factor::pivoted(&mut project(), m, free, tol))
+                    .solve(t, free)
             }
-        }
-        let u = f.weights(t);
-        let mut weights = [0.0f64; N];
-        weights[..f.rank()].copy_from_slice(&u[..f.rank()]);
-        let contribution = self.commit(level, &weights, &columns, f.rank(), free)?;
-        Ok((contribution, f.rank(), f.sigma_min()))
+        };
+        self.commit(level, &solved, free)
     }
 
-    /// `q̈ += Σᵢ uᵢ cᵢ` over the level's `p` directions `cᵢ` (joint space),
-    /// and the rest of the `free` columns become the null-space basis; returns
-    /// the level's contribution.
-    fn commit(
+    /// `q̈ += Z y` for the level's solution `y` in the `free` coordinates
+    /// (joint space itself while `identity`), and `Z ← Z null(A Z)`;
+    /// returns the contribution, the rank and the smallest singular value.
+    fn commit<const L: usize>(
         &mut self,
         level: usize,
-        weights: &[f64; N],
-        columns: &[[f64; N]; N],
-        p: usize,
+        solved: &Solved<L>,
         free: usize,
-    ) -> Result<SVector<f64, N>, HierarchyError> {
+    ) -> Result<(SVector<f64, N>, usize, f64), HierarchyError> {
+        let keep = free - solved.rank;
         let mut y = [0.0f64; N];
-        for (col, &u) in columns.iter().zip(weights).take(p) {
-            axpy(u, col, &mut y);
+        if self.identity {
+            y[..free].copy_from_slice(&solved.solution[..free]);
+            self.accept(level, SVector::from(y))?;
+            for (zc, n) in self.z.iter_mut().zip(&solved.null).take(keep) {
+                zc[..free].copy_from_slice(&n[..free]);
+            }
+        } else {
+            for (zc, &x) in self.z.iter().zip(&solved.solution).take(free) {
+                axpy(x, zc, &mut y);
+            }
+            self.accept(level, SVector::from(y))?;
+            // The new basis reads the old one: build it aside (at most
+            // `L` columns).
+            let mut z = [[0.0f64; N]; L];
+            for (zn, n) in z.iter_mut().zip(&solved.null).take(keep) {
+                for (zc, &x) in self.z.iter().zip(n).take(free) {
+                    axpy(x, zc, zn);
+                }
+            }
+            self.z[..keep].copy_from_slice(&z[..keep]);
         }
         let contribution = SVector::from(y);
-        self.accept(level, contribution)?;
-        self.z[..free - p].copy_from_slice(&columns[p..free]);
         self.identity = false;
-        self.free = free - p;
-        Ok(contribution)
+        self.free = keep;
+        Ok((contribution, solved.rank, solved.sigma_min))
     }
 
     /// Add the next level with `A = I`, `q̈ = b` (the paper's level 3, eq.
@@ -449,19 +495,71 @@ fn check_tolerance(tolerance: f64) -> Result<(), HierarchyError> {
     }
 }
 
+/// Rows `i < count` in the mask, in order.
+fn rows_of(rows: RowMask, count: usize) -> impl Iterator<Item = usize> {
+    (0..count).filter(move |&i| rows.contains(i))
+}
+
+/// The rows of `a` in the mask, first to last (as gathered in
+/// [`Hierarchy::add_task`]), for a second factorization attempt.
+#[cold]
+fn active_rows<const M: usize, const N: usize>(
+    a: &SMatrix<f64, M, N>,
+    rows: RowMask,
+) -> [[f64; N]; M] {
+    let mut active = [[0.0f64; N]; M];
+    for (row, i) in active.iter_mut().zip(rows_of(rows, M)) {
+        *row = core::array::from_fn(|j| a[(i, j)]);
+    }
+    active
+}
+
+/// Whether every element is finite, without a branch per element: x − x
+/// is 0 for a finite x and NaN otherwise, and a NaN survives the sum.
 #[allow(clippy::eq_op)] // x − x: 0 or NaN, on purpose
+fn all_finite(x: &[f64]) -> bool {
+    let mut acc = [0.0f64; 2];
+    for (k, &v) in x.iter().enumerate() {
+        acc[k % 2] += v - v;
+    }
+    acc[0] + acc[1] == 0.0
+}
+
+/// The error for the first active row of `a`, else of `b`, with a
+/// non-finite element (inactive rows are never read).
+fn first_non_finite<const M: usize, const N: usize>(
+    a: &SMatrix<f64, M, N>,
+    b: &SVector<f64, M>,
+    rows: RowMask,
+    level: usize,
+) -> HierarchyError {
+    let active = |i: &usize| rows.contains(*i);
+    let bad_a = (0..M)
+        .filter(active)
+        .find(|&i| a.row(i).iter().any(|v| !v.is_finite()));
+    let (argument, row) = match bad_a {
+        Some(row) => ("A", row),
+        None => (
+            "b",
+            (0..M)
+                .filter(active)
+                .find(|&i| !b[i].is_finite())
+                .unwrap_or(0),
+        ),
+    };
+    HierarchyError::NonFinite {
+        level,
+        argument,
+        row,
+    }
+}
+
 fn check_finite<const R: usize, const C: usize>(
     a: &SMatrix<f64, R, C>,
     level: usize,
     argument: &'static str,
 ) -> Result<(), HierarchyError> {
-    // The common case without a branch per element: x − x is 0 for a
-    // finite x and NaN otherwise, and a NaN survives the sum.
-    let mut acc = [0.0f64; 2];
-    for (k, &v) in a.as_slice().iter().enumerate() {
-        acc[k % 2] += v - v;
-    }
-    if acc[0] + acc[1] == 0.0 {
+    if all_finite(a.as_slice()) {
         return Ok(());
     }
     // Column-major: element k is in row k mod R; report the first bad row.

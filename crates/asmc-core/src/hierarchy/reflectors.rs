@@ -16,7 +16,8 @@
 /// are reproducible.
 #[inline(always)]
 pub(crate) fn dot<const L: usize>(a: &[f64; L], b: &[f64; L]) -> f64 {
-    let mut acc = [0.0f64; 2];
+    // −0.0 is the identity of +, so the first products need no add.
+    let mut acc = [-0.0f64; 2];
     for i in 0..L {
         acc[i % 2] += a[i] * b[i];
     }
@@ -112,6 +113,26 @@ impl<const L: usize, const K: usize> Reflectors<L, K> {
         }
         for j in (0..self.len.min(count)).rev() {
             for col in q.iter_mut().take(count).skip(j) {
+                reflect(&self.v[j], self.beta[j], col);
+            }
+        }
+        q
+    }
+
+    /// `x ← Q x`, and columns `len..free` of `Q` (the null space of a
+    /// level whose directions are the first `len`) as the first
+    /// `free − len` returned. Backward accumulation: every reflector acts
+    /// on each of these vectors (`Hⱼ e_c ≠ e_c` only for `c ≥ j`, and all
+    /// `c ≥ len > j`), which are independent, so their work overlaps.
+    pub(crate) fn apply_q_and_null(&self, x: &mut [f64; L], free: usize) -> [[f64; L]; L] {
+        let (k, free) = (self.len, free.min(L));
+        let mut q = [[0.0f64; L]; L];
+        for (c, col) in q.iter_mut().enumerate().take(free.saturating_sub(k)) {
+            col[k + c] = 1.0;
+        }
+        for j in (0..k).rev() {
+            reflect(&self.v[j], self.beta[j], x);
+            for col in q.iter_mut().take(free.saturating_sub(k)) {
                 reflect(&self.v[j], self.beta[j], col);
             }
         }
