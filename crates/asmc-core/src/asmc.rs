@@ -533,6 +533,8 @@ pub struct Asmc<const N: usize> {
     phase: Phase,
     /// Per-tick kinematics storage (filled in place, not moved).
     kinematics: Kinematics<N>,
+    /// Per-tick storage of the analytic Jacobian `J` of level 2.
+    jacobian: SMatrix<f64, 6, N>,
 }
 
 impl<const N: usize> Asmc<N> {
@@ -569,6 +571,7 @@ impl<const N: usize> Asmc<N> {
             history: None,
             phase,
             kinematics: Kinematics::default(),
+            jacobian: SMatrix::zeros(),
         })
     }
 
@@ -619,7 +622,8 @@ impl<const N: usize> Asmc<N> {
         let p = k.pose_vector();
         let jn_with_error;
         let (jn, j) = if c.jacobian_error == 0.0 {
-            (&k.jacobian_tool, k.analytic_jacobian()?)
+            k.analytic_jacobian_into(&mut self.jacobian)?;
+            (&k.jacobian_tool, &self.jacobian)
         } else {
             jn_with_error = with_jacobian_error(&k.jacobian_tool, c.jacobian_error);
             let jn = &jn_with_error;
@@ -629,7 +633,8 @@ impl<const N: usize> Asmc<N> {
                 .copy_from(&(r * jn.fixed_rows::<3>(0)));
             jb.fixed_rows_mut::<3>(3)
                 .copy_from(&(r * jn.fixed_rows::<3>(3)));
-            (jn, k.rpy_map()? * jb) // J = L R Jn,e, eqs. (4), (45)
+            self.jacobian = k.rpy_map()? * jb; // J = L R Jn,e, eqs. (4), (45)
+            (jn, &self.jacobian)
         };
 
         // Reference history (lines 4–5), started from the first reference.
@@ -725,7 +730,7 @@ impl<const N: usize> Asmc<N> {
                 sigma_min: l1.sigma_min,
             });
         }
-        let l2 = h.add_task(&j, &b2, mask2)?;
+        let l2 = h.add_task(j, &b2, mask2)?;
         let l3 = h.add_identity_task(&b3)?;
         let qdd = h.solution();
         check_finite(qdd.as_slice(), "qdd")?;

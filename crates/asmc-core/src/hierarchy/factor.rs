@@ -72,47 +72,46 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         // Full row rank is the rule for a wide block (level 1 of a healthy
         // tick): try without pivoting first. A tall block (more rows than
         // free directions) always loses rank, which needs the pivoting.
-        if m <= rows {
-            let saved = *w;
-            if let Some(f) = Self::triangular(w, m, rows, tol) {
-                return f;
-            }
+        let mut f = Self::empty();
+        let saved = *w;
+        if !f.triangular(w, m, rows, tol) {
             *w = saved;
-        }
-        Self::pivoted(w, m, rows, tol)
-    }
-
-    /// Step 1 alone, without pivoting: the factor if it proves full row
-    /// rank, else `None` with `w` overwritten (the caller refills it for
-    /// [`Factor::pivoted`]).
-    pub(crate) fn triangular(
-        w: &mut [[f64; N]; M],
-        m: usize,
-        rows: usize,
-        tol: f64,
-    ) -> Option<Self> {
-        let (m, rows) = (m.min(M), rows.min(N));
-        if m == 0 || m > rows {
-            return None;
-        }
-        let mut f = Self::empty();
-        let mut perm: [usize; M] = core::array::from_fn(|j| j);
-        f.factor(w, m, rows, false, tol, &mut perm).then_some(f)
-    }
-
-    /// Steps 1–3 with column pivoting: any block.
-    pub(crate) fn pivoted(w: &mut [[f64; N]; M], m: usize, rows: usize, tol: f64) -> Self {
-        let (m, rows) = (m.min(M), rows.min(N));
-        let mut f = Self::empty();
-        if m > 0 && rows > 0 {
-            let mut perm: [usize; M] = core::array::from_fn(|j| j);
-            f.factor(w, m, rows, true, tol, &mut perm);
+            f.pivoted(w, m, rows, tol);
         }
         f
     }
 
-    /// Rank 0.
-    fn empty() -> Self {
+    /// Step 1 alone, without pivoting: whether it proved full row rank
+    /// (`m ≤ rows`). If not, `w` is overwritten and the caller refills it
+    /// for [`Factor::pivoted`].
+    pub(crate) fn triangular(
+        &mut self,
+        w: &mut [[f64; N]; M],
+        m: usize,
+        rows: usize,
+        tol: f64,
+    ) -> bool {
+        let (m, rows) = (m.min(M), rows.min(N));
+        if m == 0 || m > rows {
+            return false;
+        }
+        let mut perm: [usize; M] = core::array::from_fn(|j| j);
+        self.factor(w, m, rows, false, tol, &mut perm)
+    }
+
+    /// Steps 1–3 with column pivoting: any block (what an earlier
+    /// [`Factor::triangular`] attempt left is discarded).
+    pub(crate) fn pivoted(&mut self, w: &mut [[f64; N]; M], m: usize, rows: usize, tol: f64) {
+        let (m, rows) = (m.min(M), rows.min(N));
+        self.basis.clear();
+        if m > 0 && rows > 0 {
+            let mut perm: [usize; M] = core::array::from_fn(|j| j);
+            self.factor(w, m, rows, true, tol, &mut perm);
+        }
+    }
+
+    /// Rank 0, nothing factored yet.
+    pub(crate) fn empty() -> Self {
         Self {
             rank: 0,
             sigma_min: 0.0,
@@ -267,14 +266,15 @@ impl<const M: usize, const N: usize> Factor<M, N> {
     /// `B† t = Q [u; 0]` and the null space of `B` among the first `free`
     /// coordinates.
     pub(crate) fn solve(&self, t: &[f64; M], free: usize) -> Solved<N> {
-        let mut solution = self.weights(t);
-        let null = self.basis.apply_q_and_null(&mut solution, free);
-        Solved {
+        let mut s = Solved {
             rank: self.rank,
             sigma_min: self.sigma_min,
-            solution,
-            null,
-        }
+            solution: self.weights(t),
+            null: [[0.0; N]; N],
+        };
+        self.basis
+            .apply_q_and_null(&mut s.solution, free, &mut s.null);
+        s
     }
 }
 

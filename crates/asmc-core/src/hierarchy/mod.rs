@@ -326,10 +326,10 @@ impl<const N: usize> Hierarchy<N> {
         } else if self.identity {
             // The first level: Bᵀ = Aᵀ in joint space.
             let tol = self.tolerance;
-            let f = Factor::<M, N>::triangular(&mut active, m, N, tol).unwrap_or_else(|| {
-                let mut w = active_rows(a, rows);
-                Factor::pivoted(&mut w, m, N, tol)
-            });
+            let mut f = Factor::<M, N>::empty();
+            if !f.triangular(&mut active, m, N, tol) {
+                f.pivoted(&mut active_rows(a, rows), m, N, tol);
+            }
             let solved = f.solve(&t, N);
             self.commit(level, &solved, N)?
         } else if self.free <= SHORT && SHORT < N {
@@ -392,10 +392,11 @@ impl<const N: usize> Hierarchy<N> {
                     w
                 };
                 let tol = self.tolerance;
-                let mut w = project();
-                Factor::<M, L>::triangular(&mut w, m, free, tol)
-                    .unwrap_or_else(|| Factor::pivoted(&mut project(), m, free, tol))
-                    .solve(t, free)
+                let mut f = Factor::<M, L>::empty();
+                if !f.triangular(&mut project(), m, free, tol) {
+                    f.pivoted(&mut project(), m, free, tol);
+                }
+                f.solve(t, free)
             }
         };
         self.commit(level, &solved, free)

@@ -120,13 +120,13 @@ impl<const L: usize, const K: usize> Reflectors<L, K> {
     }
 
     /// `x ← Q x`, and columns `len..free` of `Q` (the null space of a
-    /// level whose directions are the first `len`) as the first
-    /// `free − len` returned. Backward accumulation: every reflector acts
-    /// on each of these vectors (`Hⱼ e_c ≠ e_c` only for `c ≥ j`, and all
-    /// `c ≥ len > j`), which are independent, so their work overlaps.
-    pub(crate) fn apply_q_and_null(&self, x: &mut [f64; L], free: usize) -> [[f64; L]; L] {
+    /// level whose directions are the first `len`) into the first
+    /// `free − len` columns of `q`, which must be zero. Backward
+    /// accumulation: every reflector acts on each of these vectors
+    /// (`Hⱼ e_c ≠ e_c` only for `c ≥ j`, and all `c ≥ len > j`), which are
+    /// independent, so their work overlaps.
+    pub(crate) fn apply_q_and_null(&self, x: &mut [f64; L], free: usize, q: &mut [[f64; L]; L]) {
         let (k, free) = (self.len, free.min(L));
-        let mut q = [[0.0f64; L]; L];
         for (c, col) in q.iter_mut().enumerate().take(free.saturating_sub(k)) {
             col[k + c] = 1.0;
         }
@@ -136,7 +136,6 @@ impl<const L: usize, const K: usize> Reflectors<L, K> {
                 reflect(&self.v[j], self.beta[j], col);
             }
         }
-        q
     }
 
     /// `x ← Q x`.

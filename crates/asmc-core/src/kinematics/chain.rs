@@ -125,12 +125,40 @@ impl<const N: usize> Kinematics<N> {
     /// `p = [x y z α β γ]`. Fails with [`KinematicsError::RpySingular`] where
     /// `|cos β| <` [`RPY_SINGULARITY_COS`](super::RPY_SINGULARITY_COS).
     pub fn analytic_jacobian(&self) -> Result<SMatrix<f64, 6, N>, KinematicsError> {
+        let mut j = SMatrix::zeros();
+        self.analytic_jacobian_into(&mut j)?;
+        Ok(j)
+    }
+
+    /// [`Kinematics::analytic_jacobian`] into caller-owned storage (a
+    /// control loop keeps one and avoids moving 6 × N values a tick); on
+    /// error `j` is left unchanged.
+    ///
+    /// ```
+    /// # #[cfg(feature = "std")] {
+    /// use asmc_core::Chain;
+    /// use nalgebra::{SMatrix, SVector};
+    /// let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/sawyer.urdf");
+    /// let chain = Chain::<7>::from_urdf_file(urdf, "right_arm_base_link", "tool_tip")?;
+    /// let q = SVector::<f64, 7>::from([0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382]);
+    /// let k = chain.kinematics(&q, &SVector::zeros())?;
+    /// let mut j = SMatrix::<f64, 6, 7>::zeros();
+    /// k.analytic_jacobian_into(&mut j)?;
+    /// assert_eq!(j, k.analytic_jacobian()?);
+    /// # }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn analytic_jacobian_into(
+        &self,
+        j: &mut SMatrix<f64, 6, N>,
+    ) -> Result<(), KinematicsError> {
         // R Jn = J₀, so J = L J₀: rows 0–2 unchanged, rows 3–5 mapped by M⁻¹.
         let m_inv = self.rpy_rate_inverse()?;
-        let mut j = self.jacobian_base;
-        let ang = m_inv * self.jacobian_base.fixed_rows::<3>(3);
-        j.fixed_rows_mut::<3>(3).copy_from(&ang);
-        Ok(j)
+        j.fixed_rows_mut::<3>(0)
+            .copy_from(&self.jacobian_base.fixed_rows::<3>(0));
+        j.fixed_rows_mut::<3>(3)
+            .copy_from(&(m_inv * self.jacobian_base.fixed_rows::<3>(3)));
+        Ok(())
     }
 }
 
