@@ -26,8 +26,11 @@
 //! Every path ends in the same form: reflectors `H₀ ⋯ H_{p−1}` (`p` =
 //! rank) whose product `Q` has the directions used in its first `p`
 //! columns and the level's null space in the others, and functionals `gᵢ`
-//! with `B† t = Σᵢ Q eᵢ (gᵢ · t)`. The caller maps the columns of `Q` to
-//! joint space once; the right-hand side then costs `p` dot products.
+//! with `B† t = Σᵢ Q eᵢ (gᵢ · t)`. [`Factor::solve`] then forms
+//! `B† t = Q [u; 0]` and the null-space columns of `Q` in one backward pass
+//! over the reflectors, with no basis of the directions used (the
+//! hierarchy needs none). A tall block (more rows than free directions) is
+//! better factored from `B` itself: see the `tall` module.
 //! Everything lives in one [`Factor`] value on the caller's stack; nothing
 //! allocates and every loop is bounded.
 

@@ -10,9 +10,11 @@
 //!
 //! [`Hierarchy`] computes exactly this, but through an orthonormal basis `Z`
 //! of the common null space (`Nᵢ = Z Zᵀ`): each level factors only the
-//! small block `Aᵢ Z` in the free coordinates, whose factor hands back the
-//! directions it uses and the rest of `Z` at once, and level 3 of the paper
-//! (`A₃ = I`) needs no factorization at all (`N₂† = N₂`). Its answers are
+//! small block `B = Aᵢ Z` in the free coordinates, whose factor hands back
+//! `B† t` and the rest of `Z` at once (from `Bᵀ` for a wide block such as
+//! level 1, from `B` for a tall one such as level 2: six rows on two to four
+//! free directions), and level 3 of the paper (`A₃ = I`) needs no
+//! factorization at all (`N₂† = N₂`). Its answers are
 //! tested against the `reference` module (with the `std` feature), a
 //! literal implementation of (7)–(8).
 //!
