@@ -244,17 +244,25 @@ def _mirror_run(w: float) -> float:
 
 def test_from_three_initial_gains_the_adaptive_gain_converges_to_one_value():
     """The mirror of §6.3 with the paper's μ = 0.02: from W̄in = 0.069, 0.165
-    and 0.225 the inequality gain meets at one value (its mean over the
-    second half of 2400 s; measured 0.184, 0.182, 0.183 — the paper's robot:
-    ≈ 0.138) within 5 %. The low start rises, the high ones fall."""
+    and 0.225 the inequality gain meets at one value within 5 % (the paper's
+    robot: ≈ 0.138). The low start rises, the high ones fall.
+
+    The closed loop is chaotic (sliding-mode switching): one 2400 s run's
+    settled gain (its mean over the second half) moves by up to 10 % when
+    the initial gain changes by one part in 10¹², so a single trajectory per
+    start would pass or fail by round-off. Each start is therefore an
+    ensemble of three runs, W̄in·(1 + ε) with ε = 0, ±10⁻¹², and their mean
+    is compared (measured: 0.185, 0.186, 0.183)."""
     from concurrent.futures import ProcessPoolExecutor
 
     starts = (0.069, 0.165, 0.225)
+    runs = [w * (1.0 + eps) for w in starts for eps in (0.0, 1e-12, -1e-12)]
     with ProcessPoolExecutor(max_workers=3) as pool:
-        settled = list(pool.map(_mirror_run, starts))
+        each = np.array(list(pool.map(_mirror_run, runs))).reshape(3, 3)
+    settled = each.mean(axis=1)
     mean = float(np.mean(settled))
-    assert (max(settled) - min(settled)) / mean < 0.05, settled
-    assert settled[0] > 0.069 * 1.5 and settled[2] < 0.225, settled
+    assert (max(settled) - min(settled)) / mean < 0.05, each
+    assert settled[0] > 0.069 * 1.5 and settled[2] < 0.225, each
 
 
 def test_on_the_circle_asmc_tracks_and_cac_yields_to_friction():
