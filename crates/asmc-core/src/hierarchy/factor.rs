@@ -479,12 +479,12 @@ fn rotate<const L: usize, const K: usize>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use nalgebra::{Matrix4, Matrix6x4, Vector4};
 
     /// U diag(σ) Vᵀ with fixed orthogonal U (6 × 4) and V (4 × 4).
-    fn with_singular_values(s: [f64; 4]) -> Matrix6x4<f64> {
+    pub(crate) fn with_singular_values(s: [f64; 4]) -> Matrix6x4<f64> {
         let g = Matrix6x4::from_fn(|i, j| libm::sin((i * 7 + j * 3 + 1) as f64));
         let u = g.qr().q();
         let h = Matrix4::from_fn(|i, j| libm::cos((i * 5 + j * 11 + 2) as f64));

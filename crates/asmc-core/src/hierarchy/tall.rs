@@ -99,19 +99,9 @@ pub(crate) fn solve_tall<const M: usize, const L: usize>(
 
 #[cfg(test)]
 mod tests {
+    use super::super::factor::tests::with_singular_values;
     use super::*;
-    use nalgebra::{Matrix4, Matrix6x4, Vector4, Vector6};
-
-    /// U diag(σ) Vᵀ with fixed orthogonal U (6 × 4) and V (4 × 4).
-    fn with_singular_values(s: [f64; 4]) -> Matrix6x4<f64> {
-        let u = Matrix6x4::from_fn(|i, j| libm::sin((i * 7 + j * 3 + 1) as f64))
-            .qr()
-            .q();
-        let v = Matrix4::from_fn(|i, j| libm::cos((i * 5 + j * 11 + 2) as f64))
-            .qr()
-            .q();
-        u * Matrix4::from_diagonal(&Vector4::from(s)) * v.transpose()
-    }
+    use nalgebra::{Vector4, Vector6};
 
     /// `B† t` and `null(B)` against the truncated SVD, from full column
     /// rank down to zero, with `B` in 4 of 5 coordinates.
