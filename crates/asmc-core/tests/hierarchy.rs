@@ -478,6 +478,23 @@ fn bad_inputs_are_typed_errors() {
             row: 1
         }
     );
+    // Finite inputs whose target bᵢ − aᵢ q̈ overflows: not a bad input.
+    let mut big = Hierarchy::<3>::new(TOL).unwrap();
+    big.add_task(
+        &SMatrix::<f64, 1, 3>::new(1.0, 0.0, 0.0),
+        &SVector::from([1e300]),
+        RowMask::ALL,
+    )
+    .unwrap();
+    assert_eq!(
+        big.add_task(
+            &SMatrix::<f64, 1, 3>::new(1e300, 0.0, 0.0),
+            &SVector::from([0.0]),
+            RowMask::ALL
+        )
+        .unwrap_err(),
+        HierarchyError::Overflow { level: 2 }
+    );
     // The failed levels changed nothing.
     assert!((h.solution() - SVector::from([1.0, 0.0, 0.0])).norm() < 1e-15);
     assert_eq!(h.null_space_dim(), 2);

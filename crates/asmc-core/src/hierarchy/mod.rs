@@ -529,31 +529,28 @@ fn all_finite(x: &[f64]) -> bool {
 }
 
 /// The error for the first active row of `a`, else of `b`, with a
-/// non-finite element (inactive rows are never read).
+/// non-finite element (inactive rows are never read); with none, finite
+/// inputs made `bᵢ − aᵢ q̈` overflow.
 fn first_non_finite<const M: usize, const N: usize>(
     a: &SMatrix<f64, M, N>,
     b: &SVector<f64, M>,
     rows: RowMask,
     level: usize,
 ) -> HierarchyError {
-    let active = |i: &usize| rows.contains(*i);
-    let bad_a = (0..M)
-        .filter(active)
-        .find(|&i| a.row(i).iter().any(|v| !v.is_finite()));
-    let (argument, row) = match bad_a {
-        Some(row) => ("A", row),
-        None => (
-            "b",
-            (0..M)
-                .filter(active)
-                .find(|&i| !b[i].is_finite())
-                .unwrap_or(0),
-        ),
+    let bad_a = rows_of(rows, M).find(|&i| a.row(i).iter().any(|v| !v.is_finite()));
+    let bad = match bad_a {
+        Some(row) => Some(("A", row)),
+        None => rows_of(rows, M)
+            .find(|&i| !b[i].is_finite())
+            .map(|row| ("b", row)),
     };
-    HierarchyError::NonFinite {
-        level,
-        argument,
-        row,
+    match bad {
+        Some((argument, row)) => HierarchyError::NonFinite {
+            level,
+            argument,
+            row,
+        },
+        None => HierarchyError::Overflow { level },
     }
 }
 
