@@ -35,7 +35,7 @@
 //! allocates and every loop is bounded.
 
 use super::Solved;
-use super::reflectors::{Reflectors, axpy, dot, householder, reflect};
+use super::reflectors::{Reflectors, axpy, dot, householder, householder_of_tail, reflect, tail};
 
 /// Jacobi sweeps at most (small matrices converge in 5–10).
 const MAX_SWEEPS: usize = 60;
@@ -135,7 +135,8 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         tol: f64,
         perm: &mut [usize; M],
     ) -> bool {
-        let p = factor_qr(w, m, rows, pivot, tol, &mut self.basis, perm);
+        let pivoting = if pivot { Some(&mut *perm) } else { None };
+        let p = factor_qr(w, m, rows, tol, Some(&mut self.basis), pivoting, None);
         if p == 0 {
             return true; // every singular value ≤ ‖Bᵀ‖_F ≤ τ: rank 0
         }
@@ -259,11 +260,15 @@ impl<const M: usize, const N: usize> Factor<M, N> {
 
     /// `uᵢ = gᵢ · t` for the `rank` directions: `B† t = Σᵢ uᵢ Q eᵢ`.
     pub(crate) fn weights(&self, t: &[f64; M]) -> [f64; N] {
-        let mut u = [0.0f64; N];
-        for (ui, gi) in u.iter_mut().zip(&self.g).take(self.rank) {
-            *ui = dot(gi, t);
-        }
-        u
+        // Formed whole (not element by element), so the reflections that
+        // read it in pairs get its stores forwarded.
+        core::array::from_fn(|i| {
+            if i < self.rank {
+                dot(&self.g[i], t)
+            } else {
+                0.0
+            }
+        })
     }
 
     /// `B† t = Q [u; 0]` and the null space of `B` among the first `free`
@@ -282,25 +287,26 @@ impl<const M: usize, const N: usize> Factor<M, N> {
 }
 
 /// Householder QR of `Bᵀ` (`rows × m`) in place (`R` in the upper part of
-/// `w`'s columns, reflectors into `qr`, the column order into `perm`);
-/// returns the number of steps. With `pivot`, each step takes the
-/// remaining column of largest norm (Businger–Golub) and the QR stops as
-/// soon as the remaining block `R₂₂` is at round-off level,
-/// `‖R₂₂‖_F ≤ min(100 ε ‖Bᵀ‖_F, τ)`: the revealed rank `p`, with
-/// `σ_{p+1} ≤ ‖R₂₂‖_F ≤ τ`.
+/// `w`'s columns, the reflectors into `qr` if given); returns the number of
+/// steps. A vector `along` is reflected with the columns (never pivoted)
+/// into `Qᵀ x`, at no extra latency. Given `perm`, which receives the
+/// column order, each step takes the remaining column of largest norm
+/// (Businger–Golub) and the QR stops as soon as the remaining block `R₂₂`
+/// is at round-off level, `‖R₂₂‖_F ≤ min(100 ε ‖Bᵀ‖_F, τ)`: the revealed
+/// rank `p`, with `σ_{p+1} ≤ ‖R₂₂‖_F ≤ τ`.
 pub(super) fn factor_qr<const M: usize, const N: usize>(
     w: &mut [[f64; N]; M],
     m: usize,
     rows: usize,
-    pivot: bool,
     tol: f64,
-    qr: &mut Reflectors<N, N>,
-    perm: &mut [usize; M],
+    mut qr: Option<&mut Reflectors<N, N>>,
+    mut perm: Option<&mut [usize; M]>,
+    mut along: Option<&mut [f64; N]>,
 ) -> usize {
     let s = m.min(rows);
     let mut negligible = 0.0;
     for j in 0..s {
-        if pivot {
+        if let Some(perm) = perm.as_deref_mut() {
             let mut norms = [0.0f64; M];
             for (n, x) in norms.iter_mut().zip(w.iter()).take(m).skip(j) {
                 for (i, xi) in x.iter().enumerate() {
@@ -316,23 +322,34 @@ pub(super) fn factor_qr<const M: usize, const N: usize>(
             if libm::sqrt(rest) <= negligible {
                 return j;
             }
+            // Branch-free: which column wins is random from tick to tick.
             let mut best = j;
             for c in j + 1..m {
-                if norms[c] > norms[best] {
-                    best = c;
-                }
+                best = if norms[c] > norms[best] { c } else { best };
             }
-            if best != j {
-                w.swap(j, best);
-                perm.swap(j, best);
-            }
+            w.swap(j, best);
+            perm.swap(j, best);
         }
-        let (v, beta, alpha) = householder(&w[j], j);
+        // v agrees with column j below row j, so the products of that part
+        // with the vectors to reflect need no α: they run beside its square
+        // root, and only vⱼ xⱼ waits for it.
+        let below = tail(&w[j], j);
+        let mut cross = [0.0f64; M];
+        for (cr, col) in cross.iter_mut().zip(w.iter()).take(m).skip(j + 1) {
+            *cr = dot(&below, col);
+        }
+        let cross_along = along.as_deref().map_or(0.0, |x| dot(&below, x));
+        let (v, beta, alpha) = householder_of_tail(&below, w[j][j], j);
         w[j][j] = alpha;
-        for col in w.iter_mut().take(m).skip(j + 1) {
-            reflect(&v, beta, col);
+        for (col, &cr) in w.iter_mut().zip(&cross).take(m).skip(j + 1) {
+            axpy(-beta * (cr + v[j] * col[j]), &v, col);
         }
-        qr.push(&v, beta);
+        if let Some(x) = along.as_deref_mut() {
+            axpy(-beta * (cross_along + v[j] * x[j]), &v, x);
+        }
+        if let Some(qr) = qr.as_deref_mut() {
+            qr.push(&v, beta);
+        }
     }
     s
 }

@@ -44,22 +44,58 @@ pub(crate) fn reflect<const L: usize>(v: &[f64; L], beta: f64, x: &mut [f64; L])
 /// and `α = xⱼ`.
 #[inline(always)]
 pub(crate) fn householder<const L: usize>(x: &[f64; L], j: usize) -> ([f64; L], f64, f64) {
-    let mut v = [0.0f64; L];
-    for i in 0..L {
-        if i > j {
-            v[i] = x[i];
-        }
-    }
-    let below = dot(&v, &v);
-    let xj = x[j];
+    householder_of_tail(&tail(x, j), x[j], j)
+}
+
+/// Rows `j + 1..L` of `x`, the others zero: the part of `x` that its
+/// reflector `v` shares, so dot products with it need no `α`.
+#[inline(always)]
+pub(crate) fn tail<const L: usize>(x: &[f64; L], j: usize) -> [f64; L] {
+    core::array::from_fn(|i| if i > j { x[i] } else { 0.0 })
+}
+
+/// [`householder`] of the vector with `tail` below row `j` and `xj` in it.
+#[inline(always)]
+pub(crate) fn householder_of_tail<const L: usize>(
+    tail: &[f64; L],
+    xj: f64,
+    j: usize,
+) -> ([f64; L], f64, f64) {
+    let below = dot(tail, tail);
     if below == 0.0 {
         return ([0.0; L], 0.0, xj);
     }
     let norm = libm::sqrt(xj * xj + below);
-    let alpha = if xj > 0.0 { -norm } else { norm };
-    v[j] = xj - alpha;
-    let beta = 2.0 / (v[j] * v[j] + below);
+    // α = −sign(xⱼ) ‖x‖ (no cancellation in vⱼ = xⱼ − α), without a branch
+    // on the sign, which is random from tick to tick.
+    let alpha = -libm::copysign(norm, xj);
+    let vj = xj - alpha;
+    // Written in one pass, element pairs at a time, so that the reads of
+    // `v` that follow are forwarded from these stores (a scalar store of
+    // `v[j]` into a vector read in pairs would stall them).
+    let v = core::array::from_fn(|i| if i == j { vj } else { tail[i] });
+    let beta = 2.0 / (vj * vj + below);
     (v, beta, alpha)
+}
+
+/// `e_c`, copied whole from a table, so that reading it back in pairs is
+/// forwarded from the copy's stores (a scalar store of the 1 would stall
+/// those reads until it reaches the cache); zero for `c ≥ L`.
+#[inline(always)]
+pub(crate) fn unit<const L: usize>(c: usize) -> [f64; L] {
+    let table: &[[f64; L]; L] = &const { identity() };
+    if c < L { table[c] } else { [0.0; L] }
+}
+
+/// The columns of `I`.
+const fn identity<const L: usize>() -> [[f64; L]; L] {
+    let mut e = [[0.0; L]; L];
+    let mut c = 0;
+    while c < L {
+        e[c][c] = 1.0;
+        c += 1;
+    }
+    e
 }
 
 /// Up to `K` reflectors on vectors of length `L`, first to last.
@@ -128,7 +164,7 @@ impl<const L: usize, const K: usize> Reflectors<L, K> {
     pub(crate) fn apply_q_and_null(&self, x: &mut [f64; L], free: usize, q: &mut [[f64; L]; L]) {
         let (k, free) = (self.len, free.min(L));
         for (c, col) in q.iter_mut().enumerate().take(free.saturating_sub(k)) {
-            col[k + c] = 1.0;
+            *col = unit(k + c);
         }
         for j in (0..k).rev() {
             reflect(&self.v[j], self.beta[j], x);

@@ -6,23 +6,27 @@
 //! six rows of `J` on the two to four directions level 1 leaves free, of
 //! rank one less (the self-motion `null(J)` survives for level 3). The
 //! pivoted QR `B Π = Q [R₁₁ R₁₂; 0 R₂₂]` reveals the rank `p` with the
-//! same proof as `Factor` (`σ_p ≥ σ_min(R₁₁) > τ ≥ ‖R₂₂‖_F ≥ σ_{p+1}`), and
-//! with the round-off block `R₂₂` dropped, the QR `[R₁₁ R₁₂]ᵀ = Y [T; 0]`
-//! gives
+//! same proof as `Factor` (`σ_p ≥ σ_min(R₁₁) > τ ≥ ‖R₂₂‖_F ≥ σ_{p+1}`).
+//! With the round-off block `R₂₂` dropped, the least-squares solutions of
+//! `B x = t` are, in the pivoted coordinates `y = Πᵀ x`,
 //!
 //! ```text
-//! B† = Π Y [T⁻ᵀ; 0] Q₁ᵀ,    null(B) = span{ Π Y e_c : c ≥ p }
+//! y = y₀ + W c,   y₀ = [R₁₁⁻¹ (Qᵀt)₁; 0],   W = [−R₁₁⁻¹ R₁₂; I],
 //! ```
 //!
-//! (`B† = Π R₁₁⁻¹ Q₁ᵀ` at full column rank). Its reflectors are only `k`
-//! long and its pivoting runs over `k` columns, where factoring `Bᵀ` pivots
-//! over all `m` rows and needs an `m`-long second QR; and it yields the
-//! solution and the null space directly, with no basis of the directions
-//! used.
+//! so `null(B) = Π span(W)`, and `B† t` is `y₀` minus its projection onto
+//! `span(W)`. Gram–Schmidt, run twice, orthonormalises the `k − p` columns
+//! of `W` to round-off: `WᵀW = I + (R₁₁⁻¹R₁₂)ᵀ(R₁₁⁻¹R₁₂) ⪰ I`, so
+//! `σ_min(W) ≥ 1` and `W` is as well conditioned as `R₁₁⁻¹ R₁₂` is bounded.
+//! Every step but the QR is a handful of independent dot products (the
+//! paper's level 2 has `k − p = 1`: one normalisation), where a complete
+//! orthogonal decomposition would chain a second QR, a triangular solve
+//! and its reflections. The reflectors of `Q` are `m` long, the pivoting
+//! runs over only `k` columns, and `Qᵀ t` is reflected along in the QR.
 
 use super::Solved;
 use super::factor::{factor_qr, upper_inverse};
-use super::reflectors::{Reflectors, axpy};
+use super::reflectors::{axpy, dot, unit};
 
 /// `B† t` and `null(B)` for a tall `B` with column `c` in `b[c]` (`c < k`,
 /// rows `0..m`, the rest zero; `m ≥ k`), or `None` if the QR cannot prove
@@ -37,62 +41,54 @@ pub(crate) fn solve_tall<const M: usize, const L: usize>(
 ) -> Option<Solved<L>> {
     let (m, k) = (m.min(M), k.min(L));
     let mut perm: [usize; L] = core::array::from_fn(|j| j);
-    let mut q = Reflectors::<M, M>::new();
-    let p = factor_qr(b, k, m, true, tol, &mut q, &mut perm);
+    let mut s = *t; // Qᵀ t, once the QR has reflected it along
+    let p = factor_qr(b, k, m, tol, None, Some(&mut perm), Some(&mut s));
     let mut out = Solved {
         rank: p,
         sigma_min: 0.0,
         solution: [0.0; L],
         null: [[0.0; L]; L],
     };
-    // x: the solution in the pivoted coordinates, then Π x.
-    let mut x = [0.0f64; L];
     if p == 0 {
         // ‖B‖_F ≤ τ: rank 0, everything is null space.
         for (c, col) in out.null.iter_mut().enumerate().take(k) {
-            col[c] = 1.0;
+            *col = unit(c);
         }
         return Some(out);
     }
-    let mut s = *t;
-    q.apply_qt(&mut s); // Q₁ᵀ t in s[..p]
     let mut inv = [[0.0f64; L]; L];
     out.sigma_min = upper_inverse(p, tol, |i, c| b[c][i], &mut inv)?;
-    if p == k {
-        for (col, &sc) in inv.iter().zip(&s).take(p) {
-            axpy(sc, col, &mut x);
-        }
-    } else {
-        // [R₁₁ R₁₂]ᵀ (k × p): column i is row i of R. It has full
-        // column rank, so T is invertible (σ_min(T) ≥ σ_min(R₁₁) > τ).
-        let mut l = [[0.0f64; L]; L];
-        for (i, col) in l.iter_mut().enumerate().take(p) {
-            for (c, lc) in col.iter_mut().enumerate().take(k).skip(i) {
-                *lc = b[c][i];
-            }
-        }
-        let mut y = Reflectors::<L, L>::new();
-        factor_qr(&mut l, p, k, false, tol, &mut y, &mut [0; L]);
-        // Tᵀ w = Q₁ᵀ t by forward substitution (T[j][i] = l[i][j]).
-        for i in 0..p {
-            let mut acc = s[i];
-            for j in 0..i {
-                acc -= l[i][j] * x[j];
-            }
-            x[i] = acc / l[i][i];
-        }
-        y.apply_q(&mut x);
-        for (c, col) in out.null.iter_mut().enumerate().take(k - p) {
-            let mut e = [0.0f64; L];
-            e[p + c] = 1.0;
-            y.apply_q(&mut e);
-            for (j, &pj) in perm.iter().enumerate().take(k) {
-                col[pj] = e[j];
-            }
+    // y₀ = R₁₁⁻¹ (Qᵀt)₁, and the columns of W: e_c − R₁₁⁻¹ (column c of R₁₂).
+    let mut y = [0.0f64; L];
+    for (col, &sc) in inv.iter().zip(&s).take(p) {
+        axpy(sc, col, &mut y);
+    }
+    let mut w = [[0.0f64; L]; L];
+    for (c, wc) in w.iter_mut().enumerate().take(k).skip(p) {
+        *wc = unit(c);
+        for (col, &r) in inv.iter().zip(&b[c]).take(p) {
+            axpy(-r, col, wc);
         }
     }
+    // Orthogonalise W (Gram–Schmidt twice) and take y₀'s projection off.
+    for c in p..k {
+        for _ in 0..2 {
+            for e in p..c {
+                let (done, rest) = w.split_at_mut(c);
+                let h = dot(&done[e], &rest[0]);
+                axpy(-h, &done[e], &mut rest[0]);
+            }
+        }
+        let norm = libm::sqrt(dot(&w[c], &w[c]));
+        let unit: [f64; L] = core::array::from_fn(|i| w[c][i] / norm);
+        axpy(-dot(&unit, &y), &unit, &mut y);
+        w[c] = unit;
+    }
     for (j, &pj) in perm.iter().enumerate().take(k) {
-        out.solution[pj] = x[j];
+        out.solution[pj] = y[j];
+        for (col, wc) in out.null.iter_mut().zip(&w[p..k]) {
+            col[pj] = wc[j];
+        }
     }
     Some(out)
 }
