@@ -312,12 +312,10 @@ impl<const N: usize> Hierarchy<N> {
         let mut active = [[0.0f64; N]; M];
         let mut t = [0.0f64; M];
         let mut m = 0;
-        for i in 0..M {
-            if rows.contains(i) {
-                active[m] = core::array::from_fn(|j| a[(i, j)]);
-                t[m] = b[i] - dot(&active[m], &qdd);
-                m += 1;
-            }
+        for i in rows_of(rows, M) {
+            active[m] = core::array::from_fn(|j| a[(i, j)]);
+            t[m] = b[i] - dot(&active[m], &qdd);
+            m += 1;
         }
         // q̈ is finite, so tᵢ is finite exactly when row i of A and bᵢ are.
         if !all_finite(&t) {
@@ -344,7 +342,7 @@ impl<const N: usize> Hierarchy<N> {
         self.levels = level;
         let aq = a * self.qdd;
         let mut residual = SVector::<f64, M>::zeros();
-        for i in (0..M).filter(|&i| rows.contains(i)) {
+        for i in rows_of(rows, M) {
             residual[i] = aq[i] - b[i];
         }
         Ok(Level {
@@ -370,11 +368,11 @@ impl<const N: usize> Hierarchy<N> {
         let tall = if m >= free {
             // More rows than free directions: factor B = A Z itself
             // (columns A z_c).
+            // (columns A z_c, over all M rows, the inactive ones zero, so
+            // that each is formed whole: the QR reads them in pairs).
             let mut b = [[0.0f64; M]; L];
             for (bc, zc) in b.iter_mut().zip(&self.z).take(free) {
-                for (bi, ai) in bc.iter_mut().zip(active).take(m) {
-                    *bi = dot(zc, ai);
-                }
+                *bc = core::array::from_fn(|i| dot(zc, &active[i]));
             }
             solve_tall(&mut b, m, free, t, self.tolerance)
         } else {
@@ -500,7 +498,21 @@ fn check_tolerance(tolerance: f64) -> Result<(), HierarchyError> {
 
 /// Rows `i < count` in the mask, in order.
 fn rows_of(rows: RowMask, count: usize) -> impl Iterator<Item = usize> {
-    (0..count).filter(move |&i| rows.contains(i))
+    // The set bits, lowest first: no test (and no mispredicted branch) per
+    // inactive row.
+    let mut bits = rows.0
+        & if count >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << count) - 1
+        };
+    core::iter::from_fn(move || {
+        (bits != 0).then(|| {
+            let i = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            i
+        })
+    })
 }
 
 /// The rows of `a` in the mask, first to last (as gathered in
@@ -520,6 +532,7 @@ fn active_rows<const M: usize, const N: usize>(
 /// Whether every element is finite, without a branch per element: x − x
 /// is 0 for a finite x and NaN otherwise, and a NaN survives the sum.
 #[allow(clippy::eq_op)] // x − x: 0 or NaN, on purpose
+#[inline(always)] // unrolled for the fixed lengths it is called with
 fn all_finite(x: &[f64]) -> bool {
     let mut acc = [0.0f64; 2];
     for (k, &v) in x.iter().enumerate() {

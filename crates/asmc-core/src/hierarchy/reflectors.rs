@@ -68,7 +68,7 @@ pub(crate) fn householder_of_tail<const L: usize>(
     let norm = libm::sqrt(xj * xj + below);
     // α = −sign(xⱼ) ‖x‖ (no cancellation in vⱼ = xⱼ − α), without a branch
     // on the sign, which is random from tick to tick.
-    let alpha = -libm::copysign(norm, xj);
+    let alpha = -norm.copysign(xj);
     let vj = xj - alpha;
     // Written in one pass, element pairs at a time, so that the reads of
     // `v` that follow are forwarded from these stores (a scalar store of
