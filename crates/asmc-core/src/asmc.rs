@@ -26,6 +26,7 @@ use core::fmt;
 use nalgebra::{SMatrix, SVector, Vector6};
 
 use crate::constraints::{ContactTargets, LEVEL1_ROWS, constraint_values, level1_task};
+use crate::finite::first_non_finite;
 use crate::gains::{AdaptiveWeight, ConstraintKind, GainError, GainMode, sign};
 use crate::hierarchy::{Hierarchy, HierarchyError, RowMask};
 use crate::jacobian_error::with_jacobian_error;
@@ -888,8 +889,9 @@ pub(crate) fn check_input<const N: usize>(input: &Input<N>, safety: &Safety) -> 
 }
 
 /// `Fault::NonFinite` naming `field` and the first bad index, if any.
+#[inline(always)]
 pub(crate) fn check_finite(x: &[f64], field: &'static str) -> Result<(), Fault> {
-    match x.iter().position(|v| !v.is_finite()) {
+    match first_non_finite(x) {
         Some(index) => Err(Fault::NonFinite { field, index }),
         None => Ok(()),
     }

@@ -71,6 +71,7 @@ pub mod admittance;
 pub mod asmc;
 pub mod constraints;
 mod error;
+mod finite;
 pub mod gains;
 pub mod hierarchy;
 pub mod jacobian_error;

@@ -32,6 +32,8 @@ mod tall;
 
 use core::fmt;
 
+use crate::finite::all_finite;
+
 use nalgebra::{SMatrix, SVector};
 
 use factor::Factor;
@@ -147,7 +149,7 @@ impl RowMask {
 
     /// Active rows among the first `rows`.
     pub fn count(self, rows: usize) -> usize {
-        (0..rows).filter(|&i| self.contains(i)).count()
+        (self.0 & low_bits(rows)).count_ones() as usize
     }
 }
 
@@ -496,16 +498,20 @@ fn check_tolerance(tolerance: f64) -> Result<(), HierarchyError> {
     }
 }
 
+/// The mask of rows `0..count`.
+fn low_bits(count: usize) -> u64 {
+    if count >= 64 {
+        u64::MAX
+    } else {
+        (1u64 << count) - 1
+    }
+}
+
 /// Rows `i < count` in the mask, in order.
 fn rows_of(rows: RowMask, count: usize) -> impl Iterator<Item = usize> {
     // The set bits, lowest first: no test (and no mispredicted branch) per
     // inactive row.
-    let mut bits = rows.0
-        & if count >= 64 {
-            u64::MAX
-        } else {
-            (1u64 << count) - 1
-        };
+    let mut bits = rows.0 & low_bits(count);
     core::iter::from_fn(move || {
         (bits != 0).then(|| {
             let i = bits.trailing_zeros() as usize;
@@ -527,18 +533,6 @@ fn active_rows<const M: usize, const N: usize>(
         *row = core::array::from_fn(|j| a[(i, j)]);
     }
     active
-}
-
-/// Whether every element is finite, without a branch per element: x − x
-/// is 0 for a finite x and NaN otherwise, and a NaN survives the sum.
-#[allow(clippy::eq_op)] // x − x: 0 or NaN, on purpose
-#[inline(always)] // unrolled for the fixed lengths it is called with
-fn all_finite(x: &[f64]) -> bool {
-    let mut acc = [0.0f64; 2];
-    for (k, &v) in x.iter().enumerate() {
-        acc[k % 2] += v - v;
-    }
-    acc[0] + acc[1] == 0.0
 }
 
 /// The error for the first active row of `a`, else of `b`, with a

@@ -5,6 +5,7 @@ use nalgebra::{IsometryMatrix3, Matrix3, SMatrix, SVector, Vector3, Vector6};
 use super::joint::{Joint, JointKind, is_finite_isometry};
 use super::pose::Pose;
 use super::rpy::{RPY_SINGULARITY_COS, rpy_rate_matrix_inverse};
+use crate::finite::first_non_finite;
 use crate::{ChainError, KinematicsError, Name};
 
 /// A serial kinematic chain of `N` moving joints between a base link and a
@@ -377,7 +378,7 @@ fn check_finite<const N: usize>(
     x: &SVector<f64, N>,
     argument: &'static str,
 ) -> Result<(), KinematicsError> {
-    match x.iter().position(|v| !v.is_finite()) {
+    match first_non_finite(x.as_slice()) {
         Some(index) => Err(KinematicsError::NonFinite { argument, index }),
         None => Ok(()),
     }
