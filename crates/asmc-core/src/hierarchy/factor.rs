@@ -271,17 +271,15 @@ impl<const M: usize, const N: usize> Factor<M, N> {
         })
     }
 
-    /// `B† t = Q [u; 0]` and the null space of `B` among the first `free`
-    /// coordinates.
-    pub(crate) fn solve(&self, t: &[f64; M], free: usize) -> Solved<N> {
+    /// `B† t = Q [u; 0]`, and the null space of `B` among the first `free`
+    /// coordinates into the first `free − rank` columns of `null`.
+    pub(crate) fn solve(&self, t: &[f64; M], free: usize, null: &mut [[f64; N]; N]) -> Solved<N> {
         let mut s = Solved {
             rank: self.rank,
             sigma_min: self.sigma_min,
             solution: self.weights(t),
-            null: [[0.0; N]; N],
         };
-        self.basis
-            .apply_q_and_null(&mut s.solution, free, &mut s.null);
+        self.basis.apply_q_and_null(&mut s.solution, free, null);
         s
     }
 }

@@ -44,7 +44,9 @@ use tall::solve_tall;
 /// vectors of this length instead of `N`.
 const SHORT: usize = 4;
 
-/// One level's block, solved in its free coordinates (`L`-vectors).
+/// One level's block, solved in its free coordinates (`L`-vectors); the
+/// solvers write an orthonormal basis of `null(B)` beside it, into the
+/// first `free − rank` columns of a buffer of the caller's.
 struct Solved<const L: usize> {
     /// `rank(B)`.
     rank: usize,
@@ -52,8 +54,6 @@ struct Solved<const L: usize> {
     sigma_min: f64,
     /// `B† t`.
     solution: [f64; L],
-    /// An orthonormal basis of `null(B)` in its first `free − rank` columns.
-    null: [[f64; L]; L],
 }
 
 /// Default absolute tolerance on singular values.
@@ -240,9 +240,12 @@ pub struct Level<const M: usize, const N: usize> {
 pub struct Hierarchy<const N: usize> {
     tolerance: f64,
     qdd: SVector<f64, N>,
-    /// Orthonormal basis of the common null space in its first `free`
-    /// columns (`z[c]` = column `c`); unused while `identity`.
-    z: [[f64; N]; N],
+    /// Orthonormal basis of the common null space in the first `free`
+    /// columns (`z[c]` = column `c`) of `z[current]`, unused while
+    /// `identity`; a level writes the next basis into the other buffer,
+    /// which it reads from this one, and no copy is made.
+    z: [[[f64; N]; N]; 2],
+    current: usize,
     /// No level has used a direction yet: the basis is `I`.
     identity: bool,
     free: usize,
@@ -256,7 +259,8 @@ impl<const N: usize> Hierarchy<N> {
         Ok(Self {
             tolerance,
             qdd: SVector::zeros(),
-            z: [[0.0; N]; N],
+            z: [[[0.0; N]; N]; 2],
+            current: 0,
             identity: true,
             free: N,
             levels: 0,
@@ -292,7 +296,7 @@ impl<const N: usize> Hierarchy<N> {
             return SMatrix::identity();
         }
         let mut p = SMatrix::<f64, N, N>::zeros();
-        for zc in self.z.iter().take(self.free) {
+        for zc in self.basis().iter().take(self.free) {
             let zc = SVector::from(*zc);
             p += zc * zc.transpose();
         }
@@ -332,8 +336,9 @@ impl<const N: usize> Hierarchy<N> {
             if !f.triangular(&mut active, m, N, tol) {
                 f.pivoted(&mut active_rows(a, rows), m, N, tol);
             }
-            let solved = f.solve(&t, N);
-            self.commit(level, &solved, N)?
+            // Null space straight into the next basis.
+            let solved = f.solve(&t, N, &mut self.z[1 - self.current]);
+            self.commit_first(level, &solved)?
         } else if self.free <= SHORT && SHORT < N {
             // Few free directions (every level below the first, here):
             // work on short vectors.
@@ -367,16 +372,18 @@ impl<const N: usize> Hierarchy<N> {
         m: usize,
     ) -> Result<(SVector<f64, N>, usize, f64), HierarchyError> {
         let free = self.free.min(L);
+        let z = self.basis();
+        let mut null = [[0.0f64; L]; L];
         let tall = if m >= free {
             // More rows than free directions: factor B = A Z itself
             // (columns A z_c).
             // (columns A z_c, over all M rows, the inactive ones zero, so
             // that each is formed whole: the QR reads them in pairs).
             let mut b = [[0.0f64; M]; L];
-            for (bc, zc) in b.iter_mut().zip(&self.z).take(free) {
+            for (bc, zc) in b.iter_mut().zip(z).take(free) {
                 *bc = core::array::from_fn(|i| dot(zc, &active[i]));
             }
-            solve_tall(&mut b, m, free, t, self.tolerance)
+            solve_tall(&mut b, m, free, t, self.tolerance, &mut null)
         } else {
             None
         };
@@ -387,7 +394,7 @@ impl<const N: usize> Hierarchy<N> {
                 let project = || {
                     let mut w = [[0.0f64; L]; M];
                     for (wi, ai) in w.iter_mut().zip(active).take(m) {
-                        for (wc, zc) in wi.iter_mut().zip(&self.z).take(free) {
+                        for (wc, zc) in wi.iter_mut().zip(z).take(free) {
                             *wc = dot(zc, ai);
                         }
                     }
@@ -398,48 +405,69 @@ impl<const N: usize> Hierarchy<N> {
                 if !f.triangular(&mut project(), m, free, tol) {
                     f.pivoted(&mut project(), m, free, tol);
                 }
-                f.solve(t, free)
+                f.solve(t, free, &mut null)
             }
         };
-        self.commit(level, &solved, free)
+        self.commit(level, &solved, &null, free)
     }
 
-    /// `q̈ += Z y` for the level's solution `y` in the `free` coordinates
-    /// (joint space itself while `identity`), and `Z ← Z null(A Z)`;
-    /// returns the contribution, the rank and the smallest singular value.
+    /// The first level's `q̈ = B† t` (joint space itself), with the null
+    /// space already written into the spare basis buffer; returns the
+    /// contribution, the rank and the smallest singular value.
+    fn commit_first(
+        &mut self,
+        level: usize,
+        solved: &Solved<N>,
+    ) -> Result<(SVector<f64, N>, usize, f64), HierarchyError> {
+        let contribution = SVector::from(solved.solution);
+        self.accept(level, contribution)?;
+        self.switch_basis(N - solved.rank);
+        Ok((contribution, solved.rank, solved.sigma_min))
+    }
+
+    /// `q̈ += Z y` for the level's solution `y` in the `free` coordinates,
+    /// and `Z ← Z null(A Z)` into the spare buffer; returns the
+    /// contribution, the rank and the smallest singular value.
     fn commit<const L: usize>(
         &mut self,
         level: usize,
         solved: &Solved<L>,
+        null: &[[f64; L]; L],
         free: usize,
     ) -> Result<(SVector<f64, N>, usize, f64), HierarchyError> {
         let keep = free - solved.rank;
-        let mut y = [0.0f64; N];
-        if self.identity {
-            y[..free].copy_from_slice(&solved.solution[..free]);
-            self.accept(level, SVector::from(y))?;
-            for (zc, n) in self.z.iter_mut().zip(&solved.null).take(keep) {
-                zc[..free].copy_from_slice(&n[..free]);
-            }
+        let [z0, z1] = &mut self.z;
+        let (z, next) = if self.current == 0 {
+            (z0, z1)
         } else {
-            for (zc, &x) in self.z.iter().zip(&solved.solution).take(free) {
-                axpy(x, zc, &mut y);
+            (z1, z0)
+        };
+        let mut y = [0.0f64; N];
+        for (zc, &x) in z.iter().zip(&solved.solution).take(free) {
+            axpy(x, zc, &mut y);
+        }
+        for (zn, n) in next.iter_mut().zip(null).take(keep) {
+            *zn = [0.0; N];
+            for (zc, &x) in z.iter().zip(n).take(free) {
+                axpy(x, zc, zn);
             }
-            self.accept(level, SVector::from(y))?;
-            // The new basis reads the old one: build it aside (at most
-            // `L` columns).
-            let mut z = [[0.0f64; N]; L];
-            for (zn, n) in z.iter_mut().zip(&solved.null).take(keep) {
-                for (zc, &x) in self.z.iter().zip(n).take(free) {
-                    axpy(x, zc, zn);
-                }
-            }
-            self.z[..keep].copy_from_slice(&z[..keep]);
         }
         let contribution = SVector::from(y);
-        self.identity = false;
-        self.free = keep;
+        self.accept(level, contribution)?;
+        self.switch_basis(keep);
         Ok((contribution, solved.rank, solved.sigma_min))
+    }
+
+    /// Make the spare buffer, with `free` columns, the basis.
+    fn switch_basis(&mut self, free: usize) {
+        self.current = 1 - self.current;
+        self.identity = false;
+        self.free = free;
+    }
+
+    /// The current basis buffer.
+    fn basis(&self) -> &[[f64; N]; N] {
+        &self.z[self.current]
     }
 
     /// Add the next level with `A = I`, `q̈ = b` (the paper's level 3, eq.
@@ -458,7 +486,7 @@ impl<const N: usize> Hierarchy<N> {
             SVector::from(x)
         } else {
             let mut y = [0.0f64; N];
-            for zc in self.z.iter().take(r) {
+            for zc in self.basis().iter().take(r) {
                 axpy(dot(zc, &x), zc, &mut y);
             }
             SVector::from(y)

@@ -28,16 +28,18 @@ use super::Solved;
 use super::factor::{factor_qr, upper_inverse};
 use super::reflectors::{axpy, dot, unit};
 
-/// `B† t` and `null(B)` for a tall `B` with column `c` in `b[c]` (`c < k`,
-/// rows `0..m`, the rest zero; `m ≥ k`), or `None` if the QR cannot prove
-/// the rank (a singular value near `tol`: the caller falls back to the
-/// SVD). `b` is overwritten.
+/// `B† t` for a tall `B` with column `c` in `b[c]` (`c < k`, rows `0..m`,
+/// the rest zero; `m ≥ k`), with `null(B)` into the first `k − rank`
+/// columns of `null`; or `None` if the QR cannot prove the rank (a
+/// singular value near `tol`: the caller falls back to the SVD). `b` is
+/// overwritten.
 pub(crate) fn solve_tall<const M: usize, const L: usize>(
     b: &mut [[f64; M]; L],
     m: usize,
     k: usize,
     t: &[f64; M],
     tol: f64,
+    null: &mut [[f64; L]; L],
 ) -> Option<Solved<L>> {
     let (m, k) = (m.min(M), k.min(L));
     let mut perm: [usize; L] = core::array::from_fn(|j| j);
@@ -47,11 +49,10 @@ pub(crate) fn solve_tall<const M: usize, const L: usize>(
         rank: p,
         sigma_min: 0.0,
         solution: [0.0; L],
-        null: [[0.0; L]; L],
     };
     if p == 0 {
         // ‖B‖_F ≤ τ: rank 0, everything is null space.
-        for (c, col) in out.null.iter_mut().enumerate().take(k) {
+        for (c, col) in null.iter_mut().enumerate().take(k) {
             *col = unit(c);
         }
         return Some(out);
@@ -86,7 +87,7 @@ pub(crate) fn solve_tall<const M: usize, const L: usize>(
     }
     for (j, &pj) in perm.iter().enumerate().take(k) {
         out.solution[pj] = y[j];
-        for (col, wc) in out.null.iter_mut().zip(&w[p..k]) {
+        for (col, wc) in null.iter_mut().zip(&w[p..k]) {
             col[pj] = wc[j];
         }
     }
@@ -117,7 +118,8 @@ mod tests {
             for (c, col) in cols.iter_mut().enumerate().take(4) {
                 col.copy_from_slice(b.column(c).as_slice());
             }
-            let solved = solve_tall(&mut cols, 6, 4, &t, tol).expect("rank proven");
+            let mut null = [[0.0; 5]; 5];
+            let solved = solve_tall(&mut cols, 6, 4, &t, tol, &mut null).expect("rank proven");
             let svd = b.svd(true, true);
             let pinv = svd.pseudo_inverse(tol).unwrap();
             let expect = pinv * Vector6::from(t);
@@ -127,7 +129,7 @@ mod tests {
             let y = Vector4::from_column_slice(&solved.solution[..4]);
             assert!((y - expect).norm() < 1e-12, "{s:?}");
             let n = 4 - rank;
-            let z = nalgebra::DMatrix::from_fn(4, n, |i, c| solved.null[c][i]);
+            let z = nalgebra::DMatrix::from_fn(4, n, |i, c| null[c][i]);
             let bd = nalgebra::DMatrix::from_column_slice(6, 4, b.as_slice());
             assert!((&bd * &z).norm() < 1e-12, "B Z ≠ 0 for {s:?}");
             assert!((z.transpose() * &z - nalgebra::DMatrix::identity(n, n)).norm() < 1e-12);
@@ -144,6 +146,6 @@ mod tests {
             col.copy_from_slice(b.column(c).as_slice());
             col
         });
-        assert!(solve_tall(&mut cols, 6, 4, &[1.0; 6], 1e-9).is_none());
+        assert!(solve_tall(&mut cols, 6, 4, &[1.0; 6], 1e-9, &mut [[0.0; 4]; 4]).is_none());
     }
 }
