@@ -141,13 +141,17 @@ impl<const M: usize, const N: usize> Factor<M, N> {
             return true; // every singular value ≤ ‖Bᵀ‖_F ≤ τ: rank 0
         }
         let r = |i: usize, c: usize| w[c][i];
-        let mut inv = [[0.0; N]; N];
+        let mut inv = [[0.0; M]; M]; // p ≤ m ≤ M
         if let Some(bound) = upper_inverse(p, tol, r, &mut inv) {
             if p == m {
                 // u = R⁻ᵀ Πᵀ t: entry i is column i of R⁻¹ dotted with Πᵀ t.
                 for (gi, col) in self.g.iter_mut().zip(&inv).take(p) {
-                    for (j, &pj) in perm.iter().enumerate().take(m) {
-                        gi[pj] = col[j];
+                    if pivot {
+                        for (j, &pj) in perm.iter().enumerate().take(m) {
+                            gi[pj] = col[j];
+                        }
+                    } else {
+                        *gi = *col; // Π = I (and zero beyond m)
                     }
                 }
                 (self.rank, self.sigma_min) = (p, bound);

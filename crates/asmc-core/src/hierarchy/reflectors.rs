@@ -157,16 +157,26 @@ impl<const L: usize, const K: usize> Reflectors<L, K> {
 
     /// `x ← Q x`, and columns `len..free` of `Q` (the null space of a
     /// level whose directions are the first `len`) into the first
-    /// `free − len` columns of `q`, which must be zero. Backward
+    /// `free − len` columns of `q` (overwritten whole). Backward
     /// accumulation: every reflector acts on each of these vectors
     /// (`Hⱼ e_c ≠ e_c` only for `c ≥ j`, and all `c ≥ len > j`), which are
     /// independent, so their work overlaps.
     pub(crate) fn apply_q_and_null(&self, x: &mut [f64; L], free: usize, q: &mut [[f64; L]; L]) {
         let (k, free) = (self.len, free.min(L));
+        let Some(last) = k.checked_sub(1) else {
+            for (c, col) in q.iter_mut().enumerate().take(free) {
+                *col = unit(c);
+            }
+            return;
+        };
+        // The first reflection of e_c needs no dot product: vᵀe_c = v_c.
+        let (v, beta) = (&self.v[last], self.beta[last]);
+        reflect(v, beta, x);
         for (c, col) in q.iter_mut().enumerate().take(free.saturating_sub(k)) {
             *col = unit(k + c);
+            axpy(-beta * v[k + c], v, col);
         }
-        for j in (0..k).rev() {
+        for j in (0..last).rev() {
             reflect(&self.v[j], self.beta[j], x);
             for col in q.iter_mut().take(free.saturating_sub(k)) {
                 reflect(&self.v[j], self.beta[j], col);

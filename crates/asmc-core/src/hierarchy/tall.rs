@@ -80,10 +80,10 @@ pub(crate) fn solve_tall<const M: usize, const L: usize>(
                 axpy(-h, &done[e], &mut rest[0]);
             }
         }
-        let norm = libm::sqrt(dot(&w[c], &w[c]));
-        let unit: [f64; L] = core::array::from_fn(|i| w[c][i] / norm);
-        axpy(-dot(&unit, &y), &unit, &mut y);
-        w[c] = unit;
+        let scale = 1.0 / libm::sqrt(dot(&w[c], &w[c]));
+        let q: [f64; L] = core::array::from_fn(|i| w[c][i] * scale);
+        axpy(-dot(&q, &y), &q, &mut y);
+        w[c] = q;
     }
     for (j, &pj) in perm.iter().enumerate().take(k) {
         out.solution[pj] = y[j];
