@@ -311,11 +311,8 @@ pub(super) fn factor_qr<const M: usize, const N: usize>(
         if let Some(perm) = perm.as_deref_mut() {
             let mut norms = [0.0f64; M];
             for (n, x) in norms.iter_mut().zip(w.iter()).take(m).skip(j) {
-                for (i, xi) in x.iter().enumerate() {
-                    if i >= j {
-                        *n += xi * xi;
-                    }
-                }
+                let rest: [f64; N] = core::array::from_fn(|i| if i >= j { x[i] } else { 0.0 });
+                *n = dot(&rest, &rest);
             }
             let rest: f64 = norms[j..m].iter().sum();
             if j == 0 {
