@@ -113,6 +113,8 @@ impl core::error::Error for HierarchyError {}
 /// let mask = RowMask::ALL.with(3, false);
 /// assert!(mask.contains(2) && !mask.contains(3));
 /// assert_eq!(RowMask::from_bools(&[true, false, true]).count(3), 2);
+/// assert_eq!((RowMask::ALL.count(64), RowMask::ALL.count(70)), (64, 64));
+/// assert_eq!(RowMask::NONE.count(5), 0);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct RowMask(u64);

@@ -251,4 +251,37 @@ mod tests {
         q.apply_qt(&mut x);
         assert!(x.iter().zip(&x0).all(|(a, b)| (a - b).abs() < 1e-15));
     }
+
+    /// `apply_q_and_null` (with its shortcut for the first reflection)
+    /// agrees with `Q x` and the columns of `Q` formed one by one, also
+    /// with no reflector at all.
+    #[test]
+    fn q_and_null_columns_match_q() {
+        let mut q = Reflectors::<5, 5>::new();
+        let x0 = [0.3, -1.0, 2.0, 0.7, -0.4];
+        let mut out = [[9.0; 5]; 5];
+        let mut x = x0;
+        q.apply_q_and_null(&mut x, 4, &mut out);
+        assert_eq!(x, x0);
+        for (c, col) in out.iter().enumerate().take(4) {
+            assert_eq!(*col, unit::<5>(c));
+        }
+        assert_eq!(out[4], [9.0; 5], "columns beyond free − rank untouched");
+        for (j, v) in [[1.0, 2.0, 3.0, 4.0, 5.0], [0.0, -1.0, 0.5, 2.0, 1.0]]
+            .iter()
+            .enumerate()
+        {
+            let (v, b, _) = householder(v, j);
+            q.push(&v, b);
+        }
+        let mut x = x0;
+        q.apply_q_and_null(&mut x, 5, &mut out);
+        let mut expect = x0;
+        q.apply_q(&mut expect);
+        assert!(x.iter().zip(&expect).all(|(a, b)| (a - b).abs() < 1e-15));
+        for c in 0..3 {
+            let col = q.column(c + 2);
+            assert!(out[c].iter().zip(&col).all(|(a, b)| (a - b).abs() < 1e-15));
+        }
+    }
 }
