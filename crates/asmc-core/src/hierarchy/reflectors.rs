@@ -279,9 +279,9 @@ mod tests {
         let mut expect = x0;
         q.apply_q(&mut expect);
         assert!(x.iter().zip(&expect).all(|(a, b)| (a - b).abs() < 1e-15));
-        for c in 0..3 {
+        for (c, got) in out.iter().enumerate().take(3) {
             let col = q.column(c + 2);
-            assert!(out[c].iter().zip(&col).all(|(a, b)| (a - b).abs() < 1e-15));
+            assert!(got.iter().zip(&col).all(|(a, b)| (a - b).abs() < 1e-15));
         }
     }
 }
