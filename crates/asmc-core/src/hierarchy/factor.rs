@@ -264,8 +264,6 @@ impl<const M: usize, const N: usize> Factor<M, N> {
 
     /// `uᵢ = gᵢ · t` for the `rank` directions: `B† t = Σᵢ uᵢ Q eᵢ`.
     pub(crate) fn weights(&self, t: &[f64; M]) -> [f64; N] {
-        // Formed whole (not element by element), so the reflections that
-        // read it in pairs get its stores forwarded.
         core::array::from_fn(|i| {
             if i < self.rank {
                 dot(&self.g[i], t)

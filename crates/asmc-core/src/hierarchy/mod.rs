@@ -32,9 +32,9 @@ mod tall;
 
 use core::fmt;
 
-use crate::finite::all_finite;
-
 use nalgebra::{SMatrix, SVector};
+
+use crate::finite::all_finite;
 
 use factor::Factor;
 use reflectors::{axpy, dot};
@@ -377,10 +377,9 @@ impl<const N: usize> Hierarchy<N> {
         let z = self.basis();
         let mut null = [[0.0f64; L]; L];
         let tall = if m >= free {
-            // More rows than free directions: factor B = A Z itself
-            // (columns A z_c).
-            // (columns A z_c, over all M rows, the inactive ones zero, so
-            // that each is formed whole: the QR reads them in pairs).
+            // More rows than free directions: factor B = A Z itself, its
+            // columns A z_c over all M rows (the inactive ones zero), each
+            // formed whole, as the QR reads them in pairs.
             let mut b = [[0.0f64; M]; L];
             for (bc, zc) in b.iter_mut().zip(z).take(free) {
                 *bc = core::array::from_fn(|i| dot(zc, &active[i]));

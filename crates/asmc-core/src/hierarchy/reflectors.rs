@@ -70,9 +70,9 @@ pub(crate) fn householder_of_tail<const L: usize>(
     // on the sign, which is random from tick to tick.
     let alpha = -norm.copysign(xj);
     let vj = xj - alpha;
-    // Written in one pass, element pairs at a time, so that the reads of
-    // `v` that follow are forwarded from these stores (a scalar store of
-    // `v[j]` into a vector read in pairs would stall them).
+    // Built in one pass, not zero-filled and then patched: the patch, a
+    // scalar store of `v[j]`, stalled the reads of `v` in pairs that follow
+    // (store-to-load forwarding fails; the solve was 4 % slower).
     let v = core::array::from_fn(|i| if i == j { vj } else { tail[i] });
     let beta = 2.0 / (vj * vj + below);
     (v, beta, alpha)
