@@ -38,13 +38,13 @@ def test_kinematics_match_mujoco(chain):
         q = row[[col[f"q{i}"] for i in range(7)]]
         qd = row[[col[f"qd{i}"] for i in range(7)]]
         k = chain.kinematics(q, qd)
-        np.testing.assert_allclose(k.position, row[[col[f"p{a}"] for a in "xyz"]], atol=1e-9)
+        np.testing.assert_allclose(k.position, row[[col[f"p{a}"] for a in "xyz"]], rtol=0, atol=1e-9)
         rot = row[[col[f"R{r}{c}"] for r in range(3) for c in range(3)]].reshape(3, 3)
-        np.testing.assert_allclose(k.rotation, rot, atol=1e-9)
+        np.testing.assert_allclose(k.rotation, rot, rtol=0, atol=1e-9)
         jv = row[[col[f"Jv{r}_{c}"] for r in range(3) for c in range(7)]].reshape(3, 7)
         jw = row[[col[f"Jw{r}_{c}"] for r in range(3) for c in range(7)]].reshape(3, 7)
-        np.testing.assert_allclose(k.jacobian_base, np.vstack([jv, jw]), atol=1e-9)
-        np.testing.assert_allclose(k.jdot_qdot_base, row[[col[f"Jdqd{i}"] for i in range(6)]], atol=1e-9)
+        np.testing.assert_allclose(k.jacobian_base, np.vstack([jv, jw]), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(k.jdot_qdot_base, row[[col[f"Jdqd{i}"] for i in range(6)]], rtol=0, atol=1e-9)
     assert chain.dof == 7 and chain.joint_names[0] == "right_j0"
     assert chain.lower_limits.shape == (7,) and chain.lower_limits.dtype == np.float64
 
@@ -104,7 +104,7 @@ def test_faults_are_control_faults(chain):
     assert qdd.shape == (7,) and qdd.dtype == np.float64 and np.all(np.isfinite(qdd))
     assert d.phase == "contact" and d.active == [True, True, True, False, False]
     assert d.contributions.shape == (3, 7)
-    np.testing.assert_allclose(d.contributions.sum(axis=0), qdd, atol=1e-12)
+    np.testing.assert_allclose(d.contributions.sum(axis=0), qdd, rtol=0, atol=1e-12)
     with pytest.raises(ValueError, match="give both or neither"):
         ctl.step(q0, np.zeros(7), np.zeros(6), p, reference_velocity=np.zeros(6))
 
@@ -149,17 +149,17 @@ def test_pseudo_inverse_and_jacobian_error():
         a = rng.standard_normal(shape)
         p, rank = asmc.pseudo_inverse(a)
         assert rank == min(shape) and p.shape == shape[::-1]
-        np.testing.assert_allclose(p, numpy_pinv(a), atol=1e-10)
+        np.testing.assert_allclose(p, numpy_pinv(a), rtol=0, atol=1e-10)
     low = rng.standard_normal((6, 2)) @ rng.standard_normal((2, 7))
     p, rank = asmc.pseudo_inverse(low)
     assert rank == 2
-    np.testing.assert_allclose(p, numpy_pinv(low), atol=1e-10)
+    np.testing.assert_allclose(p, numpy_pinv(low), rtol=0, atol=1e-10)
     with pytest.raises(ValueError, match=r"a: expected shape \(m, 7\)"):
         asmc.pseudo_inverse(np.zeros((3, 3)))
     jn = rng.standard_normal((6, 7))
     s1 = np.array([-1, -1, -1, 1, 1, -1, -1])
     e = asmc.with_jacobian_error(jn, 0.04)
-    np.testing.assert_allclose(e[0], jn[0] + 0.04 * s1 * np.abs(jn[0]), atol=1e-15)
+    np.testing.assert_allclose(e[0], jn[0] + 0.04 * s1 * np.abs(jn[0]), rtol=0, atol=1e-15)
 
 
 def test_import_works_without_mujoco():
@@ -184,7 +184,7 @@ def test_solve_hierarchy_matches_a_literal_numpy_hierarchy():
             p = numpy_pinv(an)
             expect = expect + p @ (b - a @ expect)
             proj = proj @ (np.eye(7) - p @ an)
-        np.testing.assert_allclose(qdd, expect, atol=1e-9 * max(1.0, np.linalg.norm(expect)))
+        np.testing.assert_allclose(qdd, expect, rtol=0, atol=1e-9 * max(1.0, np.linalg.norm(expect)))
         assert ranks[0] == sum(active)
     with pytest.raises(ValueError, match=re.escape("tasks[1].A: expected shape (m, 7)")):
         asmc.solve_hierarchy([(np.eye(7), np.zeros(7)), (np.zeros((3, 4)), np.zeros(3))])

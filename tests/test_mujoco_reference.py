@@ -60,10 +60,10 @@ def test_joint_anchors_at_zero_match_the_published_positions(model_site):
         "right_j6": [0.991, 0.1603, 0.317],
     }
     for name, pos in published.items():
-        np.testing.assert_allclose(data.xanchor[model.joint(name).id], pos, atol=1e-6, err_msg=name)
-    np.testing.assert_allclose(data.xpos[model.body("right_hand").id], [1.0155, 0.1603, 0.317], atol=1e-6)
+        np.testing.assert_allclose(data.xanchor[model.joint(name).id], pos, rtol=0, atol=1e-6, err_msg=name)
+    np.testing.assert_allclose(data.xpos[model.body("right_hand").id], [1.0155, 0.1603, 0.317], rtol=0, atol=1e-6)
     # tool_tip: 21.6 mm sensor + 10 mm tool beyond the flange, along its z axis (+x at q = 0).
-    np.testing.assert_allclose(data.site_xpos[site], [1.0155 + 0.0316, 0.1603, 0.317], atol=1e-6)
+    np.testing.assert_allclose(data.site_xpos[site], [1.0155 + 0.0316, 0.1603, 0.317], rtol=0, atol=1e-6)
 
 
 def test_tool_geometry(model_site):
@@ -75,7 +75,7 @@ def test_tool_geometry(model_site):
         if model.geom_bodyid[g] == tool and model.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX
     ]
     assert boxes, "the tool body has no box geom"
-    np.testing.assert_allclose(model.geom_size[boxes[0]] * 2, [0.043, 0.043, 0.010], atol=1e-12)
+    np.testing.assert_allclose(model.geom_size[boxes[0]] * 2, [0.043, 0.043, 0.010], rtol=0, atol=1e-12)
 
 
 def test_kinematics_fixture_is_current():
@@ -92,7 +92,7 @@ def test_joints_fixture_is_current():
     fresh = ref.joint_rows()
     assert [r[0] for r in rows] == [r[0] for r in fresh]
     np.testing.assert_allclose(
-        np.array([r[1:] for r in rows], dtype=float), np.array([r[1:] for r in fresh]), atol=1e-12
+        np.array([r[1:] for r in rows], dtype=float), np.array([r[1:] for r in fresh]), rtol=0, atol=1e-12
     )
 
 
@@ -105,4 +105,4 @@ def test_mj_jacdot_matches_central_differences(model_site):
         plus = ref.site_kinematics(model, data, site, q + h * qd, qd)
         minus = ref.site_kinematics(model, data, site, q - h * qd, qd)
         fd = np.concatenate([(plus["Jv"] - minus["Jv"]) @ qd, (plus["Jw"] - minus["Jw"]) @ qd]) / (2 * h)
-        np.testing.assert_allclose(k["Jdqd"], fd, atol=1e-6 * (1 + np.abs(fd).max()))
+        np.testing.assert_allclose(k["Jdqd"], fd, rtol=0, atol=1e-6 * (1 + np.abs(fd).max()))

@@ -109,28 +109,32 @@ def test_bad_arguments_and_closed_recorders(tmp_path):
 
 
 WRITER = """
-import sys, numpy as np, asmc
+import sys, time, numpy as np, asmc
 chain = asmc.Chain.from_urdf(sys.argv[2], "right_arm_base_link", "tool_tip")
 cfg = asmc.AsmcConfig.sawyer(); cfg["approach.enabled"] = False
 ctl = asmc.Asmc(chain, cfg)
 q = np.array(cfg["posture.q0"]); qd = np.zeros(7); p = chain.kinematics(q).pose_vector
 rec = asmc.Recorder(sys.argv[1], {"scenario": "killed"})
-i = 0
-while True:
+flush = None if sys.argv[3] == "None" else float(sys.argv[3])
+if flush is not None:
+    rec.set_flush_interval(flush)
+for i in range(300):
     w = np.array([0.0, 0.0, -15.0, 0.0, 0.0, 0.0])
     qdd, d = ctl.step(q, qd, w, p)
     rec.record(0.02 * i, q, qd, qdd, qd, w, p, d)
-    i += 1
-    if i == 300:
-        print("ready", flush=True)
+print("ready", flush=True)
+time.sleep(60)
 """
 
 
-def test_a_killed_recording_keeps_all_but_the_last_second(tmp_path):
-    path = tmp_path / "killed.mcap"
-    proc = subprocess.Popen([sys.executable, "-c", WRITER, str(path), str(ref.URDF)], stdout=subprocess.PIPE, text=True)
+def _readable_after_kill(path, flush):
+    """Log time (s) readable in a recording killed 0.2 s after it wrote 6 s
+    of log time (300 ticks, far below one size-based chunk) and stopped."""
+    proc = subprocess.Popen(
+        [sys.executable, "-c", WRITER, str(path), str(ref.URDF), repr(flush)], stdout=subprocess.PIPE, text=True
+    )
     try:
-        assert proc.stdout.readline().strip() == "ready"  # 6 s of log time written
+        assert proc.stdout.readline().strip() == "ready"
         time.sleep(0.2)
     finally:
         proc.send_signal(signal.SIGKILL)
@@ -143,10 +147,18 @@ def test_a_killed_recording_keeps_all_but_the_last_second(tmp_path):
                     times.append(record.log_time)
         except Exception:  # the torn tail of the file
             pass
-    assert times, "nothing readable in the killed file"
-    written = 300 * 0.02  # at least this much log time had been recorded
-    assert max(times) / 1e9 >= written - 1.0 - 0.02, f"only {max(times) / 1e9:.2f} s readable of {written} s"
     assert times == sorted(times)
+    return max(times, default=-1e9) / 1e9
+
+
+def test_a_killed_recording_keeps_all_but_the_last_second(tmp_path):
+    written = 299 * 0.02
+    readable = _readable_after_kill(tmp_path / "killed.mcap", None)
+    assert readable >= written - 1.0 - 0.02, f"only {readable:.2f} s readable of {written} s"
+    # What keeps it is the time-based flush: without it (an interval longer
+    # than the run) the 300 ticks sit in one unfinished chunk and are lost.
+    lost = _readable_after_kill(tmp_path / "unflushed.mcap", 1e6)
+    assert lost < written - 1.0 - 0.02, f"{lost:.2f} s readable without time-based flushing"
 
 
 def test_transforms_compose_to_the_tool_pose(tmp_path):
@@ -177,8 +189,8 @@ def test_transforms_compose_to_the_tool_pose(tmp_path):
         m[:3, 3] = [t["translation"][k] for k in "xyz"]
         total = total @ m
     k = chain.kinematics(q)
-    np.testing.assert_allclose(total[:3, 3], k.position, atol=1e-12)
-    np.testing.assert_allclose(total[:3, :3], k.rotation, atol=1e-12)
+    np.testing.assert_allclose(total[:3, 3], k.position, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(total[:3, :3], k.rotation, rtol=0, atol=1e-12)
 
 
 def test_scene_and_raw_sensor_topics(tmp_path):

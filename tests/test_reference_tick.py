@@ -12,6 +12,8 @@ zero error on z, α, β; its errors are bounded (5 cm, 0.5 rad).
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import numpy as np
 import pytest
@@ -21,6 +23,19 @@ import asmc
 import mujoco_reference as ref
 
 TOL = 1e-9  # absolute tolerance on singular values, as asmc's default
+#: S of eq. (45): rows 1–3 as printed, rows 4–6 as asmc fixed them (its
+#: `JACOBIAN_ERROR_SIGNS`, EQUATIONS.md note to (45)).
+S_45 = np.array(
+    [
+        [-1, -1, -1, 1, 1, -1, -1],
+        [-1, 1, 1, -1, 1, 1, 1],
+        [1, -1, -1, 1, -1, -1, 1],
+        [1, 1, -1, -1, 1, 1, -1],
+        [-1, 1, -1, 1, 1, -1, 1],
+        [1, 1, 1, -1, -1, 1, -1],
+    ],
+    dtype=float,
+)
 
 
 def wrap(a):
@@ -102,6 +117,18 @@ class Kin:
         """(L R)⁻¹ x = blkdiag(Rᵀ, Rᵀ M) x."""
         return np.concatenate([self.r.T @ x[:3], self.r.T @ (self.m @ x[3:])])
 
+    def with_jacobian_error(self, je):
+        """The controllers' view under eq. (45): Jn,e = Jn + je S ∘ |Jn| in
+        place of Jn, and J = L R Jn,e (4); J̇n q̇ and the state stay true."""
+        out = copy.copy(self)
+        out.jn = self.jn + je * S_45 * np.abs(self.jn)
+        blk = np.zeros((6, 6))
+        blk[:3, :3] = blk[3:, 3:] = self.r
+        lmap = np.eye(6)
+        lmap[3:, 3:] = self.m_inv
+        out.j = lmap @ blk @ out.jn
+        return out
+
 
 class NumpyAsmc:
     def __init__(self, cfg):
@@ -109,14 +136,17 @@ class NumpyAsmc:
         self.w = np.array(cfg["weights"], dtype=float)
         self.prev = None
 
-    def step(self, kin, q, qd, f, p_ref):
+    def step(self, kin, q, qd, f, p_ref, velocity=None, acceleration=None):
         c = self.c
         ts, k = c["ts"], np.array(c["targets"]["k"])
         if self.prev is None:
             self.prev = {"p_ref": p_ref, "pd_ref": np.zeros(6), "f": f, "phi": None}
         pv = self.prev
-        pd_ref = wrap_pose(p_ref - pv["p_ref"]) / ts  # line 4
-        pdd_ref = (pd_ref - pv["pd_ref"]) / ts  # line 5
+        if velocity is None:
+            pd_ref = wrap_pose(p_ref - pv["p_ref"]) / ts  # line 4
+            pdd_ref = (pd_ref - pv["pd_ref"]) / ts  # line 5
+        else:  # a trajectory: given feed-forward
+            pd_ref, pdd_ref = velocity, acceleration
         f_dot = (f - pv["f"]) / ts  # line 6
         t = c["targets"]
         sigma = np.array([f[2] - t["fz_ref"], f[3], f[4], abs(f[0]) - t["fx_max"], abs(f[1]) - t["fy_max"]])
@@ -139,7 +169,7 @@ class NumpyAsmc:
         b1 = -self.reaching_floor(kin, qd, f, phi) * switch * c["u_plus"]
         a1[~active] = 0.0
         b1[~active] = 0.0
-        # Level 2, (37); z, α, β with zero error.
+        # Level 2, (37); z, α, β with zero error, or left out ("masked").
         tr = c["tracking"]
         e = wrap_pose(p_ref - kin.p)
         e_dot = pd_ref - kin.j @ qd
@@ -151,14 +181,16 @@ class NumpyAsmc:
             e[:3] *= tr["max_position_error"] / n
         e[3:] = np.clip(e[3:], -tr["max_angle_error"], tr["max_angle_error"])
         b2 = pdd + tr["kv"] * e_dot + tr["kp"] * e + np.sign(e_dot + tr["kp"] / tr["kv"] * e) * tr["u_plus"]
+        level2 = [0, 1, 5] if tr["normal_rows"] == "masked" else list(range(6))
         # Level 3, (38).
         po = c["posture"]
         b3 = -po["kv"] * qd + po["kp"] * (np.array(po["q0"]) - q)
         stored_p_ref = p_ref.copy()
-        for i in (2, 3, 4):
-            stored_p_ref[i] = kin.p[i]
+        if tr["normal_rows"] != "masked":
+            for i in (2, 3, 4):
+                stored_p_ref[i] = kin.p[i]
         self.prev = {"p_ref": stored_p_ref, "pd_ref": pd_ref, "f": f, "phi": phi}
-        return hierarchy([(a1, b1), (kin.j, b2), (np.eye(7), b3)])
+        return hierarchy([(a1, b1), (kin.j[level2], b2[level2]), (np.eye(7), b3)])
 
     def reaching_floor(self, kin, qd, f, phi):
         """The weights in b₁: W̄, with the reaching floor (not in the paper;
@@ -181,13 +213,16 @@ class NumpyAdmittance:
         self.c = cfg
         self.prev = None
 
-    def step(self, kin, q, qd, f, p_ref):
+    def step(self, kin, q, qd, f, p_ref, velocity=None, acceleration=None):
         c = self.c
         ts = c["ts"]
         if self.prev is None:
             self.prev = (p_ref, np.zeros(6))
-        pd_ref = wrap_pose(p_ref - self.prev[0]) / ts
-        pdd_ref = (pd_ref - self.prev[1]) / ts
+        if velocity is None:
+            pd_ref = wrap_pose(p_ref - self.prev[0]) / ts
+            pdd_ref = (pd_ref - self.prev[1]) / ts
+        else:
+            pd_ref, pdd_ref = velocity, acceleration
         self.prev = (p_ref, pd_ref)
         md, cd, kd = (np.array(c[x]) for x in ("md", "cd", "kd"))
         e_n = kin.to_tool(wrap_pose(p_ref - kin.p))  # (39)
@@ -280,7 +315,7 @@ def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
             numpy = np_ctl.step(kin, q, qd, f, p_ref)
             assert_close(rust, numpy, f"{controller} run {run} tick {tick}")
             if smc:
-                np.testing.assert_allclose(diag.weights, np_ctl.w, atol=1e-12)
+                np.testing.assert_allclose(diag.weights, np_ctl.w, rtol=0, atol=1e-12)
                 switched += int(any(diag.active[3:]))
                 floored += int(np.any(diag.gains[3:] > np_ctl.w[3:] * d["u_plus"] + 1e-12))
             qd = qd + rust * 0.02
@@ -288,3 +323,116 @@ def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
     if smc:
         assert switched > 20, f"inequality rows were active in only {switched} ticks"
         assert (floored > 10) == (controller == "asmc-floor"), f"the floor raised the gain in {floored} ticks"
+
+
+@pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "admittance"])
+def test_a_jacobian_error_changes_the_jacobians_the_controller_uses(world, controller):
+    """§7.4: with `jacobian_error = je` the tick matches the reference built
+    on Jn,e of eq. (45) (level 1, level 2's J, the floor's tool speed; the
+    CAC's Md Jn and Cd Jn q̇), and not the one built on the true Jn."""
+    model, data, site, chain = world
+    rng = np.random.default_rng(13)
+    if controller.startswith("asmc"):
+        cfg = asmc.AsmcConfig.sawyer()
+        cfg["approach.enabled"] = False
+        cfg["reaching_floor"] = 1.5 if controller == "asmc-floor" else None
+    else:
+        cfg = asmc.AdmittanceConfig.paper()
+    cfg["jacobian_error"] = 0.15
+    d = cfg.to_dict()
+    reference = NumpyAsmc if controller.startswith("asmc") else NumpyAdmittance
+    q0 = np.array(d["posture"]["q0"])
+    for i in range(50):
+        q, qd, f, p_ref, kin = random_tick(rng, q0, lambda q, qd: Kin(model, data, site, q, qd))
+        ctl = asmc.Asmc(chain, cfg) if controller.startswith("asmc") else asmc.Admittance(chain, cfg)
+        rust, _ = ctl.step(q, qd, f, p_ref)
+        assert_close(rust, reference(d).step(kin.with_jacobian_error(0.15), q, qd, f, p_ref), f"{controller} state {i}")
+        unaware = reference(d).step(kin, q, qd, f, p_ref)
+        assert np.linalg.norm(rust - unaware) > 1e-3 * max(1.0, np.linalg.norm(unaware)), f"state {i}: je ignored"
+
+
+@pytest.mark.parametrize(
+    ("controller", "normal_rows"),
+    [("asmc", "zero_error"), ("asmc", "masked"), ("asmc-floor", "masked"), ("admittance", None)],
+)
+def test_feed_forward_bounded_errors_and_masked_rows_match_the_numpy_reference(world, controller, normal_rows):
+    """Trajectory references (non-zero ṗref, p̈ref fed forward), pose errors
+    beyond both bounds (1 cm, 0.05 rad: scaled and clamped), and level 2
+    with or without the rows z, α, β, over sequences of ticks."""
+    model, data, site, chain = world
+    rng = np.random.default_rng(14)
+    smc = controller.startswith("asmc")
+    if smc:
+        cfg = asmc.AsmcConfig.sawyer()
+        cfg["approach.enabled"] = False
+        cfg["reaching_floor"] = 1.5 if controller == "asmc-floor" else None
+        cfg["tracking.normal_rows"] = normal_rows
+        cfg["tracking.max_position_error"] = 0.01
+        cfg["tracking.max_angle_error"] = 0.05
+    else:
+        cfg = asmc.AdmittanceConfig.paper()
+    d = cfg.to_dict()
+    q0 = np.array(d["posture"]["q0"])
+    clamped = 0
+    for run in range(10):
+        rust_ctl = asmc.Asmc(chain, cfg) if smc else asmc.Admittance(chain, cfg)
+        np_ctl = NumpyAsmc(d) if smc else NumpyAdmittance(d)
+        q = q0 + rng.uniform(-0.2, 0.2, 7)
+        qd = rng.uniform(-0.2, 0.2, 7)
+        f = np.array([0.0, 0.0, -15.0, 0.0, 0.0, 0.0])
+        for tick in range(10):
+            kin = Kin(model, data, site, q, qd)
+            f = f + np.concatenate([rng.uniform(-6, 6, 2), rng.uniform(-3, 3, 1), rng.uniform(-0.1, 0.1, 3)])
+            f[2] = min(f[2], -1.0)
+            p_ref = kin.p + np.concatenate([rng.uniform(-0.03, 0.03, 3), rng.uniform(-0.2, 0.2, 3)])
+            vel, acc = rng.uniform(-0.1, 0.1, 6), rng.uniform(-1.0, 1.0, 6)
+            rust, diag = rust_ctl.step(q, qd, f, p_ref, vel, acc)
+            numpy = np_ctl.step(kin, q, qd, f, p_ref, vel, acc)
+            assert_close(rust, numpy, f"{controller} {normal_rows} run {run} tick {tick}")
+            if smc:
+                e = diag.pose_error
+                assert np.linalg.norm(e[:3]) <= 0.01 + 1e-15 and np.all(np.abs(e[3:]) <= 0.05)
+                assert np.all(e[2:5] == 0.0)  # level 1's rows, either way
+                clamped += int(abs(e[5]) == 0.05)
+            qd = qd + rust * 0.02
+            q = q + qd * 0.02
+    assert clamped > 10 or not smc, f"the angle clamp acted in only {clamped} ticks"
+
+
+@pytest.mark.parametrize("controller", ["asmc", "admittance"])
+def test_reset_starts_over(world, controller):
+    """After `reset` a controller gives what a new one gives: history gone,
+    weights back to their initial values, the approach phase again."""
+    _, _, _, chain = world
+    rng = np.random.default_rng(15)
+    smc = controller == "asmc"
+    cfg = asmc.AsmcConfig.sawyer() if smc else asmc.AdmittanceConfig.paper()
+    if smc:
+        cfg["gain_modes"] = [{"mode": "adaptive", "mu": 0.5, "window": 1}] * 5
+    make = (lambda: asmc.Asmc(chain, cfg)) if smc else (lambda: asmc.Admittance(chain, cfg))
+    q0 = np.array(cfg.to_dict()["posture"]["q0"])
+    ticks = [
+        (
+            q0 + rng.uniform(-0.1, 0.1, 7),
+            rng.uniform(-0.2, 0.2, 7),
+            np.array([*rng.uniform(-25, 25, 2), rng.uniform(-30, -16), 0.1, -0.1, 0.0]),
+        )
+        for _ in range(30)
+    ]
+    p = chain.kinematics(q0).pose_vector
+    used = make()
+    for q, qd, f in ticks:
+        used.step(q, qd, f, p + rng.uniform(-0.01, 0.01, 6))
+    if smc:
+        assert used.phase == "contact"
+        before = used.step(*ticks[0], p)[1].weights
+        assert not np.allclose(before, cfg["weights"], rtol=0, atol=1e-6), "the weights never adapted"
+    used.reset()
+    fresh = make()
+    if smc:
+        assert used.phase == "approach"
+    for q, qd, f in ticks[:5]:
+        a, da = used.step(q, qd, f, p)
+        b, db = fresh.step(q, qd, f, p)
+        np.testing.assert_array_equal(a, b)
+        np.testing.assert_array_equal(da.weights, db.weights)

@@ -115,7 +115,7 @@ def test_the_controller_reads_the_joint_state_as_old_as_the_loop_makes_it():
         rows = loop.state_rows
         assert q == pytest.approx(rows[STEPS - 1 - back, scene.state_q], abs=0)
         assert qd == pytest.approx(rows[STEPS - 1 - back, scene.state_qd], abs=0)
-        assert not np.allclose(q, scene.q)
+        assert not np.allclose(q, scene.q, rtol=0, atol=1e-9)
 
 
 def test_the_controller_reads_the_wrench_as_old_as_the_loop_makes_it():
@@ -130,7 +130,7 @@ def test_the_controller_reads_the_wrench_as_old_as_the_loop_makes_it():
         now = twin_sensor.update_block(twin_sd, filtered_out=filtered)
     assert w == pytest.approx(filtered[STEPS - 1 - 3], abs=1e-12)  # 3 steps old
     assert w[2] < -5.0  # in contact
-    assert now == pytest.approx(filtered[-1]) and not np.allclose(w, now, atol=0.1)
+    assert now == pytest.approx(filtered[-1]) and not np.allclose(w, now, rtol=0, atol=0.1)
 
 
 def test_the_filter_gives_the_same_reading_per_step_as_per_block():

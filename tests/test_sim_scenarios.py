@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import asmc
 from asmc.sim import Scene, SceneConfig, run
 from asmc.sim.events import EventError, Timeline, quaternion, rotate
 from asmc.sim.scenario import SCENARIOS, Scenario, ScenarioError, names, parse_value
@@ -160,22 +161,45 @@ def test_keyframes_interpolate_linearly_hold_at_the_ends_and_step_presence():
     # Out (parked far below) until 2 s; in, at x = 0.3 of the plate frame, from then on.
     assert np.all(pos[:2, 1, 2] < -1.0) and np.all(pos[2:, 1, 2] > -1.0)
     assert pos[3, 1, 0] - pos[3, 0, 0] == pytest.approx(0.3)
-    assert np.allclose(np.linalg.norm(quat, axis=-1), 1.0)
+    assert np.allclose(np.linalg.norm(quat, axis=-1), 1.0, rtol=0, atol=1e-12)
 
 
-def test_plate_tilt_and_obstacle_yaw_follow_the_rpy_convention():
-    q = quaternion(np.array(0.1), np.array(-0.2), np.array(0.3))
+def _chain_ending_in_rpy(rpy):
+    """A 7-joint chain (all axes z, zero offsets) whose tool is a fixed joint
+    `<origin rpy=…>`: at q = 0 its rotation is URDF's rpy, as asmc's URDF
+    loader composes it."""
+    links = "".join(f'<link name="l{i}"/>' for i in range(9))
+    joints = "".join(
+        f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+        '<axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+        for i in range(7)
+    )
+    origin = " ".join(map(str, rpy))
+    tool = f'<joint name="tool" type="fixed"><parent link="l7"/><child link="l8"/><origin rpy="{origin}"/></joint>'
+    return asmc.Chain.from_urdf_string(f'<robot name="r">{links}{joints}{tool}</robot>', "l0", "l8")
+
+
+def test_plate_tilt_and_obstacle_yaw_follow_the_urdf_rpy_convention():
+    """Scene angles (plate roll/pitch, obstacle yaw) are URDF's `rpy`, the
+    convention of scene and robot files: R = Rz(yaw) Ry(pitch) Rx(roll),
+    checked against asmc's URDF loader and MuJoCo. They are not the
+    controller's pose angles α, β, γ (R = Rx(α) Ry(β) Rz(γ), eq. 4)."""
+    rpy = (0.1, -0.2, 0.3)
+    q = quaternion(*(np.array(v) for v in rpy))
     c, s = np.cos, np.sin
     rx = np.array([[1, 0, 0], [0, c(0.1), -s(0.1)], [0, s(0.1), c(0.1)]])
     ry = np.array([[c(-0.2), 0, s(-0.2)], [0, 1, 0], [-s(-0.2), 0, c(-0.2)]])
     rz = np.array([[c(0.3), -s(0.3), 0], [s(0.3), c(0.3), 0], [0, 0, 1]])
     v = np.array([0.3, -0.5, 0.7])
-    assert rotate(q, v) == pytest.approx(rz @ ry @ rx @ v)
+    assert rotate(q, v) == pytest.approx(rz @ ry @ rx @ v, rel=0, abs=1e-12)
     import mujoco
 
     m = np.zeros(9)
     mujoco.mju_quat2Mat(m, q)
-    assert m.reshape(3, 3) == pytest.approx(rz @ ry @ rx)
+    kin = _chain_ending_in_rpy(rpy).kinematics(np.zeros(7))
+    np.testing.assert_allclose(m.reshape(3, 3), kin.rotation, rtol=0, atol=1e-12)
+    # The controller's angles of the same rotation are others.
+    assert np.max(np.abs(kin.rpy - rpy)) > 0.01
 
 
 def test_bad_keyframes_name_the_entry():
@@ -184,21 +208,26 @@ def test_bad_keyframes_name_the_entry():
         Timeline(scene, obstacles=[[]])
 
 
-def test_the_plate_moves_and_softens_as_scripted():
+@pytest.mark.parametrize(
+    ("key", "rise"),
+    [
+        ({"z": 0.002}, 0.002),  # lifted 2 mm: the tool rises with the plate
+        ({"stiffness": 4300.0}, 15 / 8600 - 15 / 4300),  # softened: it sinks 1.7 mm deeper at 15 N
+        ({"z": 0.002, "stiffness": 4300.0}, 0.002 + 15 / 8600 - 15 / 4300),
+    ],
+    ids=["lifted", "softened", "both"],
+)
+def test_the_plate_moves_and_softens_as_scripted(key, rise):
     s = Scenario.load(
         "circle",
-        {
-            "duration": 3.0,
-            "reference.path": "hold",
-            "plate": [{"t": 1.0}, {"t": 2.0, "z": 0.002, "stiffness": 4300.0}],
-        },
+        {"duration": 3.0, "reference.path": "hold", "plate": [{"t": 1.0}, {"t": 2.0, **key}]},
     )
     result = run(s)
     tr = result.traces
     assert result.faults == []
-    # Lifted 2 mm: the controller backs off and the tool rises with the plate.
-    rise = tr.pose[tr.t >= 2.8, 2].mean() - tr.pose[tr.t < 1.0, 2].mean()
-    assert rise == pytest.approx(0.002 + 15 / 8600 - 15 / 4300, abs=0.0006), rise
+    # The controller holds 15 N, so the tool follows the plate's top.
+    measured = tr.pose[tr.t >= 2.8, 2].mean() - tr.pose[tr.t < 1.0, 2].mean()
+    assert measured == pytest.approx(rise, abs=0.0002), measured
     assert abs(tr.wrench[tr.t >= 2.8, 2].mean() + 15.0) < 1.5
 
 
@@ -359,6 +388,48 @@ def test_the_command_line_rejects_bad_input_with_status_2(tmp_path, args, messag
     done = cli(*args, cwd=tmp_path)
     assert done.returncode == 2 and message in done.stderr, done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_no_record_writes_only_the_metrics_and_raw_adds_every_physics_step(tmp_path):
+    from mcap.reader import make_reader
+
+    done = cli("run", "circle", "--out", "a", "--set", "duration=0.4", "--no-record", "--quiet", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["circle.json"]
+    assert json.loads((tmp_path / "a" / "circle.json").read_text())["ticks"] == 20
+    done = cli("run", "circle", "--out", "b", "--set", "duration=0.4", "--raw", "--quiet", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    with (tmp_path / "b" / "circle.mcap").open("rb") as f:
+        counts = make_reader(f).get_summary().statistics.channel_message_counts
+        channels = {c.id: c.topic for c in make_reader(f).get_summary().channels.values()}
+    by_topic = {channels[i]: n for i, n in counts.items()}
+    assert by_topic["/wrench"] == 20 and by_topic["/ft_sensor/raw"] == 20 * 10  # 2 ms physics, 20 ms ticks
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "empty"])
+def test_report_of_a_damaged_log_is_a_clear_error(tmp_path, damage):
+    path = tmp_path / "run.mcap"
+    if damage == "garbage":
+        path.write_bytes(bytes(range(256)) * 40)
+    else:
+        assert cli("run", "circle", "--out", ".", "--set", "duration=0.4", "--quiet", cwd=tmp_path).returncode == 0
+        whole = (tmp_path / "circle.mcap").read_bytes()
+        path.write_bytes(whole[: len(whole) // 2] if damage == "truncated" else b"")
+    done = cli("report", str(path), cwd=tmp_path)
+    assert done.returncode == 2, done.stdout + done.stderr
+    assert "not a readable MCAP run log" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_report_of_an_admittance_run(tmp_path):
+    done = cli("run", "compare-cac", "--out", ".", "--set", "duration=1", "--quiet", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    report = cli("report", "compare-cac.mcap", cwd=tmp_path)
+    assert report.returncode == 0, report.stderr
+    assert "compare-cac (cac)" in report.stdout and "force Fz" in report.stdout
+    m = json.loads(cli("report", "compare-cac.mcap", "--json", cwd=tmp_path).stdout)
+    saved = json.loads((tmp_path / "compare-cac.json").read_text())
+    assert m["controller"] == "cac" and m["ticks"] == 50
+    assert m["fz_error_rms"] == pytest.approx(saved["fz_error_rms"], rel=1e-12)
 
 
 def test_a_faulted_run_exits_1_and_keeps_its_log(tmp_path):

@@ -69,10 +69,10 @@ def test_the_sensor_map_equals_the_world_frame_computation_while_moving():
         mujoco.mj_comPos(scene.model, scene.data)  # subtree_com for the long way
         expect = world_frame_wrench(scene)
         got = sensor.raw()
-        assert np.allclose(got[:3], expect[:3], atol=1e-9), (got, expect)
+        assert np.allclose(got[:3], expect[:3], rtol=0, atol=1e-9), (got, expect)
         # The map takes the centre of mass below the sensor at rest; the
         # 2 g contact pad tilting on its hinges moves it by microns.
-        assert np.allclose(got[3:], expect[3:], atol=1e-6), (got, expect)
+        assert np.allclose(got[3:], expect[3:], rtol=0, atol=1e-6), (got, expect)
 
 
 def test_the_filter_over_a_block_equals_the_filter_step_by_step():
@@ -87,7 +87,7 @@ def test_the_filter_over_a_block_equals_the_filter_step_by_step():
     step.update_block(np.array(rows[:1]))
     for r in rows[1:]:
         expect = step.update_block(r[None])
-    assert np.allclose(block.update_block(np.array(rows[1:])), expect, atol=1e-12)
+    assert np.allclose(block.update_block(np.array(rows[1:])), expect, rtol=0, atol=1e-12)
 
 
 def test_the_filter_is_first_order_at_73_hz():
@@ -206,9 +206,9 @@ def test_joint_dynamics_are_the_sawyers():
     """Damping, rotor inertia and dry friction per joint as the MuJoCo
     Menagerie models the Sawyer (the URDF's <dynamics>, armature 1.0)."""
     m = Scene.build().model
-    assert np.allclose(m.dof_damping[:7], 0.1)
-    assert np.allclose(m.dof_armature[:7], 1.0)
-    assert np.allclose(m.dof_frictionloss[:7], [0.3, 0.3, 0.3, 0.3, 0.1, 0.1, 0.1])
+    assert np.allclose(m.dof_damping[:7], 0.1, rtol=0, atol=1e-12)
+    assert np.allclose(m.dof_armature[:7], 1.0, rtol=0, atol=1e-12)
+    assert np.allclose(m.dof_frictionloss[:7], [0.3, 0.3, 0.3, 0.3, 0.1, 0.1, 0.1], rtol=0, atol=1e-12)
     assert m.opt.timestep == 0.002
     assert np.all(m.body_gravcomp[1 : m.body("tool").id + 1] == 1.0)  # the arm holds itself up
 

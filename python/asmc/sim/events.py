@@ -8,7 +8,8 @@ from where the scene put it (`SceneConfig.plate_offset` from the tool at
 home, the top at the tool face); obstacle poses are
 in the plate base's frame, the obstacle standing on the plate's top. Angles
 are roll–pitch–yaw about x, y, z, composed as ``Rz(yaw) Ry(pitch) Rx(roll)``
-(the library's RPY convention).
+(URDF's `rpy`; the controller's pose angles α, β, γ are
+another convention, ``Rx(α) Ry(β) Rz(γ)``, eq. 4).
 """
 
 from __future__ import annotations

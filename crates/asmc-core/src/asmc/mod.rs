@@ -233,14 +233,15 @@ impl<const N: usize> Asmc<N> {
         let mut mask2 = RowMask::ALL;
         for row in [2usize, 3, 4] {
             match c.tracking.normal_rows {
-                NormalRows::ZeroError => {
-                    p_ref[row] = p[row];
-                    e[row] = 0.0;
-                    e_dot[row] = 0.0;
-                    pdd[row] = 0.0;
-                }
+                NormalRows::ZeroError => p_ref[row] = p[row],
                 NormalRows::Masked => mask2 = mask2.with(row, false),
             }
+            // Level 1's rows carry no error either way: a masked z error
+            // must not shrink the x, y bound below (found by the NumPy
+            // reference; it did until 0.2.1).
+            e[row] = 0.0;
+            e_dot[row] = 0.0;
+            pdd[row] = 0.0;
         }
         bound_error(
             &mut e,
