@@ -119,7 +119,7 @@ flush = None if sys.argv[3] == "None" else float(sys.argv[3])
 if flush is not None:
     rec.set_flush_interval(flush)
 for i in range(300):
-    w = np.array([0.0, 0.0, -15.0, 0.0, 0.0, 0.0])
+    w = np.array([0.0, 0.0, -15.0 + 0.01 * (i % 7), 0.0, 0.0, 0.0])  # a live sensor: never frozen
     qdd, d = ctl.step(q, qd, w, p)
     rec.record(0.02 * i, q, qd, qdd, qd, w, p, d)
 print("ready", flush=True)

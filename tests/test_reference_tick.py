@@ -296,6 +296,7 @@ def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
         cfg["gain_modes"] = [{"mode": "adaptive", "mu": 0.5, "window": 1}] * 5  # adapt visibly
     else:
         cfg = asmc.AdmittanceConfig.paper()
+    cfg["safety.max_active_work"] = None  # random forces are no passive contact
     d = cfg.to_dict()
     q0 = np.array(d["posture"]["q0"])
     switched = floored = 0
@@ -371,6 +372,7 @@ def test_feed_forward_bounded_errors_and_masked_rows_match_the_numpy_reference(w
         cfg["tracking.max_angle_error"] = 0.05
     else:
         cfg = asmc.AdmittanceConfig.paper()
+    cfg["safety.max_active_work"] = None  # random forces are no passive contact
     d = cfg.to_dict()
     q0 = np.array(d["posture"]["q0"])
     clamped = 0

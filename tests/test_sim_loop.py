@@ -215,10 +215,15 @@ def test_with_the_reaching_floor_the_lateral_force_keeps_its_bound_where_the_pap
 
 
 def obstacle_scenarios() -> list[str]:
-    """Every shipped ASMC scenario with an obstacle."""
+    """Every shipped ASMC scenario with an obstacle (the fault scenarios
+    are tested for their own reaction, tests/test_sim_faults.py)."""
     from asmc.sim.scenario import names
 
-    return [n for n in names() if (s := Scenario.load(n)).obstacle and s.controller == "asmc"]
+    return [
+        n
+        for n in names()
+        if (s := Scenario.load(n)).obstacle and s.controller == "asmc" and not n.startswith("fault-")
+    ]
 
 
 @pytest.mark.parametrize("loop", ["ideal", "sawyer"])

@@ -24,7 +24,7 @@ def test_every_shipped_scenario_loads_and_every_experiment_has_one():
     found = set()
     for name in names():
         s = Scenario.load(name)
-        assert s.description and s.paper, name
+        assert s.description and (s.paper or name.startswith("fault-")), name
         s.controller_config()  # builds
         found.add(s.paper)
     assert found >= PAPER, PAPER - found
@@ -347,7 +347,7 @@ def test_a_recorded_run_reads_back_and_reports_the_same_metrics(tmp_path):
     here = metrics(result.traces, result.limits)
     assert set(here) - set(again) == {"true_fz_mean", "true_fz_error_rms"}  # ground truth is not logged
     for key, value in again.items():
-        assert here[key] == pytest.approx(value, rel=1e-12, abs=1e-12), key
+        assert here[key] == (value if isinstance(value, str) else pytest.approx(value, rel=1e-12, abs=1e-12)), key
 
 
 def cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:

@@ -40,6 +40,7 @@ use crate::constraints::{ContactTargets, LEVEL1_ROWS, constraint_values};
 use crate::hierarchy::{Hierarchy, RowMask};
 use crate::jacobian_error::with_jacobian_error;
 use crate::kinematics::{rpy_rate_matrix, rpy_rate_matrix_inverse};
+use crate::monitor::Monitor;
 use crate::{Chain, Kinematics};
 
 /// Parameters of [`Admittance`], SI units; [`AdmittanceConfig::paper`] holds
@@ -136,7 +137,8 @@ impl<const N: usize> AdmittanceConfig<N> {
         if !(self.jacobian_error.is_finite() && self.jacobian_error.abs() < 1.0) {
             return err("jacobian_error", "finite, |je| < 1", self.jacobian_error);
         }
-        Ok(())
+        // (Unchecked until 0.2.1: a NaN limit never stopped the CAC.)
+        self.safety.validate(self.fz_ref)
     }
 }
 
@@ -150,6 +152,8 @@ pub struct Admittance<const N: usize> {
     hierarchy: Hierarchy<N>,
     /// `pref`, `ṗref` of the previous tick.
     history: Option<(Vector6<f64>, Vector6<f64>)>,
+    /// Input checks that look back over ticks.
+    monitor: Monitor,
     /// Per-tick kinematics storage (filled in place, not moved).
     kinematics: Kinematics<N>,
 }
@@ -164,6 +168,7 @@ impl<const N: usize> Admittance<N> {
             config,
             hierarchy,
             history: None,
+            monitor: Monitor::new(),
             kinematics: Kinematics::default(),
         })
     }
@@ -178,9 +183,10 @@ impl<const N: usize> Admittance<N> {
         &self.config
     }
 
-    /// Forget the reference history.
+    /// Forget the reference history and what the input checks remember.
     pub fn reset(&mut self) {
         self.history = None;
+        self.monitor = Monitor::new();
     }
 
     /// One tick of (44) over level 3. On a [`Fault`] the state is unchanged.
@@ -195,6 +201,9 @@ impl<const N: usize> Admittance<N> {
         self.chain
             .kinematics_into(&input.q, &input.qd, &mut self.kinematics)?;
         let k = &self.kinematics;
+        let monitor = self
+            .monitor
+            .check(&self.chain, input, &k.jacobian_tool, &c.safety, c.ts)?;
         let p = k.pose_vector();
         let jn = if c.jacobian_error == 0.0 {
             k.jacobian_tool
@@ -254,6 +263,7 @@ impl<const N: usize> Admittance<N> {
         let qdd = h.solution();
         check_finite(qdd.as_slice(), "qdd")?;
         self.history = Some((p_ref, pd_ref));
+        self.monitor = monitor;
 
         let targets = ContactTargets {
             fz_ref: c.fz_ref,

@@ -25,6 +25,8 @@
 //! - [`gains`]: adaptive switching gains (eqs. 21–22).
 //! - [`jacobian_error`]: the Jacobian error of the robustness experiment
 //!   (eq. 45).
+//! - The input checks, in both controllers: [`asmc::Fault`] lists what
+//!   stops a tick, [`asmc::Safety`] sets the limits (`docs/safety.md`).
 //!
 //! # Conventions
 //!
@@ -76,6 +78,7 @@ pub mod gains;
 pub mod hierarchy;
 pub mod jacobian_error;
 pub mod kinematics;
+mod monitor;
 mod name;
 
 pub use error::{ChainError, KinematicsError};

@@ -36,6 +36,16 @@ fn optional_float(v: &Bound<'_, PyAny>, key: &str) -> PyResult<Option<f64>> {
     }
 }
 
+fn count(v: &Bound<'_, PyAny>, key: &str) -> PyResult<u32> {
+    if v.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(PyValueError::new_err(format!(
+            "{key}: expected a whole number of ticks, not a bool"
+        )));
+    }
+    v.extract::<u32>()
+        .map_err(|_| PyValueError::new_err(format!("{key}: expected a whole number of ticks ≥ 0")))
+}
+
 fn boolean(v: &Bound<'_, PyAny>, key: &str) -> PyResult<bool> {
     v.extract::<bool>()
         .map_err(|_| PyValueError::new_err(format!("{key}: expected a bool")))
@@ -94,7 +104,14 @@ fn safety_dict<'py>(py: Python<'py>, s: &asmc_core::asmc::Safety) -> PyResult<Bo
     let d = PyDict::new(py);
     d.set_item("max_normal_force", s.max_normal_force)?;
     d.set_item("max_lateral_force", s.max_lateral_force)?;
+    d.set_item("max_torque", s.max_torque)?;
+    d.set_item("max_pull", s.max_pull)?;
     d.set_item("min_singular_value", s.min_singular_value)?;
+    d.set_item("frozen_ticks", s.frozen_ticks)?;
+    d.set_item("max_active_work", s.max_active_work)?;
+    d.set_item("max_active_work_torque", s.max_active_work_torque)?;
+    d.set_item("work_time", s.work_time)?;
+    d.set_item("joint_limit_margin", s.joint_limit_margin)?;
     Ok(d)
 }
 
@@ -111,7 +128,16 @@ fn set_shared(
         "posture.q0" => posture.q0 = SVector::from(floats::<N>(v, key)?),
         "safety.max_normal_force" => safety.max_normal_force = float(v, key)?,
         "safety.max_lateral_force" => safety.max_lateral_force = float(v, key)?,
+        "safety.max_torque" => safety.max_torque = float(v, key)?,
+        "safety.max_pull" => safety.max_pull = float(v, key)?,
         "safety.min_singular_value" => safety.min_singular_value = float(v, key)?,
+        "safety.frozen_ticks" => safety.frozen_ticks = count(v, key)?,
+        "safety.max_active_work" => safety.max_active_work = optional_float(v, key)?,
+        "safety.max_active_work_torque" => {
+            safety.max_active_work_torque = optional_float(v, key)?;
+        }
+        "safety.work_time" => safety.work_time = float(v, key)?,
+        "safety.joint_limit_margin" => safety.joint_limit_margin = optional_float(v, key)?,
         _ => return Ok(false),
     }
     Ok(true)
@@ -233,6 +259,8 @@ impl AsmcConfig {
         a.set_item("speed", c.approach.speed)?;
         a.set_item("switch_force", c.approach.switch_force)?;
         a.set_item("gain", c.approach.gain)?;
+        a.set_item("lost_force", c.approach.lost_force)?;
+        a.set_item("lost_ticks", c.approach.lost_ticks)?;
         d.set_item("approach", a)?;
         d.set_item("safety", safety_dict(py, &c.safety)?)?;
         Ok(d)
@@ -280,6 +308,8 @@ impl AsmcConfig {
             "approach.speed" => c.approach.speed = float(v, key)?,
             "approach.switch_force" => c.approach.switch_force = float(v, key)?,
             "approach.gain" => c.approach.gain = float(v, key)?,
+            "approach.lost_force" => c.approach.lost_force = float(v, key)?,
+            "approach.lost_ticks" => c.approach.lost_ticks = count(v, key)?,
             _ => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
         }
         Ok(())

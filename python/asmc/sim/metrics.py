@@ -37,6 +37,8 @@ class Traces:
     true_wrench: np.ndarray | None = None
     #: φ = σ + K σ̇ per level-1 row (the switching function), N or N·m.
     phi: np.ndarray | None = None
+    #: Whether the controller was in contact (not approaching) at the tick.
+    contact: np.ndarray | None = None
 
     @classmethod
     def empty(cls) -> Traces:
@@ -73,7 +75,7 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
     inequality activity, faults; plain JSON types."""
     n = len(tr.t)
     if n == 0:
-        return {"ticks": 0, "faults": list(tr.faults)}
+        return {"ticks": 0, "faults": list(tr.faults), "status": "stopped" if tr.faults else "completed"}
     keep = tr.t >= limits.settle
     if not keep.any():  # a run shorter than the settling time
         keep = np.ones(n, dtype=bool)
@@ -101,7 +103,17 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
         "active_fraction": {r: float(tr.active[:, i].mean()) for i, r in enumerate(ROWS) if i >= 3},
         "active_phases": {r: phases(tr.active[:, i]) for i, r in enumerate(ROWS) if i >= 3},
         "faults": list(tr.faults),
+        "status": "stopped" if tr.faults else "completed",
+        "reapproaches": _reapproaches(tr.contact),
     } | _truth(tr, keep, limits)
+
+
+def _reapproaches(contact: np.ndarray | None) -> int:
+    """Times the controller left contact for the approach (contact lost)."""
+    if contact is None or len(contact) < 2:
+        return 0
+    c = np.asarray(contact, dtype=bool)
+    return int(np.count_nonzero(c[:-1] & ~c[1:]))
 
 
 def _truth(tr: Traces, keep: np.ndarray, limits: Limits) -> dict[str, float]:
@@ -147,6 +159,9 @@ def summary(m: dict[str, Any], title: str = "") -> str:
         lines.append(f"  friction: {', '.join(f'{v:g}' for v in values)} (set on {', '.join(m['friction'])})")
     if "wall_time" in m:
         lines.append(f"  wall time {m['wall_time']:.2f} s ({m['real_time_factor']:.0f}× real time)")
+    if m.get("reapproaches"):
+        lines.append(f"  contact lost and re-approached {m['reapproaches']} times")
     faults = m.get("faults", [])
     lines.append("  faults: none" if not faults else "  faults:\n" + "\n".join(f"    {f}" for f in faults))
+    lines.append(f"  status: {m.get('status', 'completed')}" + (" (the arm was stopped)" if faults else ""))
     return "\n".join(line for line in lines if line)

@@ -76,6 +76,7 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
         gains=np.array([[m["effective"][r] for r in ROWS] for m in rows["/asmc/gains"][:n]]),
         sigma=np.array([[m[r] for r in ROWS] for m in rows["/asmc/sigma"][:n]]),
         active=np.array([[m["active"][r] for r in ROWS] for m in rows["/asmc/status"][:n]], dtype=bool),
+        contact=np.array([m["phase"] == "contact" for m in rows["/asmc/status"][:n]], dtype=bool),
         faults=faults,
         phi=np.array([[m[r] for r in ROWS] for m in rows["/asmc/phi"][:n]]) if len(rows["/asmc/phi"]) >= n else None,
         command=(

@@ -20,6 +20,8 @@ import mujoco
 import numpy as np
 
 import asmc
+from asmc.sim.faults import Sensor as FaultySensor
+from asmc.sim.faults import parse as parse_faults
 from asmc.sim.loop import Loop
 from asmc.sim.metrics import ROWS, Limits, Traces, metrics
 from asmc.sim.scenario import Scenario
@@ -50,6 +52,9 @@ def reference_path(spec: dict[str, Any], p0: np.ndarray) -> Callable[[float], np
     start = float(spec["start"])
     if spec["path"] == "hold":
         return lambda t: p0
+    if spec["path"] == "line":
+        v = np.array([*map(float, spec["velocity"]), 0.0, 0.0, 0.0, 0.0])
+        return lambda t: p0 + v * max(t - start, 0.0)
     radius, period = float(spec["radius"]), float(spec["period"])
     return lambda t: circle(max(t - start, 0.0), p0, radius, period)
 
@@ -139,7 +144,9 @@ def run(
         active=np.zeros((ticks, len(ROWS)), dtype=bool),
         command=(commands := np.zeros((ticks, 7))),
         true_wrench=(truth := np.zeros((ticks, 6))),
+        contact=(contact := np.zeros(ticks, dtype=bool)),
     )
+    faulty = FaultySensor(parse_faults(s.fault, ts))
     if ticks:
         truth[0] = first_truth
     rec = None
@@ -162,12 +169,15 @@ def run(
                 scene.set_plate_stiffness(normal[tick % CHUNK_TICKS], tilt[tick % CHUNK_TICKS])
             q, qd = loop.state()
             p_ref = reference(t)
+            if faulty:
+                w = faulty.read(t, w)  # what the controller reads (the physics is untouched)
             try:
                 qdd, diag = ctl.step(q, qd, w, p_ref)
-            except asmc.ControlFault as e:
-                tr.faults.append(f"t = {t:.2f} s: {e}")
+            except (asmc.ControlFault, ValueError) as e:  # a refused tick; a NaN input is a ValueError
+                reason = str(e) if isinstance(e, asmc.ControlFault) else f"{e}: no command; stop the arm"
+                tr.faults.append(f"t = {t:.2f} s: {reason}")
                 if rec:
-                    rec.log(t, "error", f"fault, arm stopped: {e}")
+                    rec.log(t, "error", f"fault, arm stopped: {reason}")
                 break
             command = loop.velocity_command(qd, qdd, ts)
             if rec:
@@ -185,6 +195,7 @@ def run(
             phis[tick] = diag.phi
             tr.active[tick] = diag.active
             commands[tick] = command
+            contact[tick] = diag.phase == "contact"
             done = tick + 1
             k = (tick % CHUNK_TICKS) * steps
             w = loop.advance(command, rows[k : k + steps], sd, sensor, raw)
@@ -246,6 +257,8 @@ def _events(s: Scenario) -> list[tuple[float, str]]:
         for key in o.get("path", []):
             values = ", ".join(f"{k} {v:g}" for k, v in key.items() if k != "t")
             out.append((float(key["t"]), f"obstacle {i} keyframe: {values}"))
+    for f in parse_faults(s.fault, float(s.controller_config()["ts"])):
+        out.append((f.start, f.describe()))
     return sorted(out, key=lambda e: e[0])
 
 

@@ -26,9 +26,11 @@ Keys (all optional but `controller`; units SI)::
     bias = [0, 0, 0, 0, 0, 0]
 
     [reference]
-    path = "circle"              # "circle" or "hold" (stay at the start pose)
+    path = "circle"              # "circle", "hold" (stay at the start pose)
+                                 # or "line" (at `velocity` from the start)
     radius = 0.08
     period = 10.0
+    velocity = [0.0, 0.0]        # m/s in the base x, y ("line")
     start = 0.0                  # s: hold the start pose until then
 
     [[plate]]                    # keyframes, see asmc.sim.events
@@ -40,8 +42,13 @@ Keys (all optional but `controller`; units SI)::
     size = [0.23, 0.30, 0.01]
     path = [{ t = 0.0, x = -0.28, y = 0.0 }]
 
+    [[fault]]                    # sensor faults, see asmc.sim.faults
+    kind = "flip"
+    t = 20.0
+    axis = "fx"
+
 A table given by `extends` and the file itself are merged key by key
-(`plate` and `obstacle` lists are replaced whole; `config` only carries over
+(`plate`, `obstacle` and `fault` lists are replaced whole; `config` only carries over
 when both name the same controller). Unknown keys and bad
 values raise :class:`ScenarioError` naming the key.
 """
@@ -59,6 +66,8 @@ from typing import Any
 
 import asmc
 from asmc.sim.events import EventError, Timeline
+from asmc.sim.faults import FaultError
+from asmc.sim.faults import parse as parse_faults
 from asmc.sim.loop import MAX_LATENCY
 from asmc.sim.scene import Scene, SceneConfig
 
@@ -79,10 +88,11 @@ _TOP = {
     "reference",
     "plate",
     "obstacle",
+    "fault",
 }
 _PRESETS = {"asmc": ("sawyer", "paper"), "cac": ("paper",)}
 _SENSOR = {"cutoff_hz": 73.0, "noise": 0.0, "bias": [0.0] * 6}
-_REFERENCE = {"path": "circle", "radius": 0.08, "period": 10.0, "start": 0.0}
+_REFERENCE = {"path": "circle", "radius": 0.08, "period": 10.0, "start": 0.0, "velocity": [0.0, 0.0]}
 #: Scene fields a scenario may set (obstacles come from [[obstacle]]).
 _SCENE_CHOICES = {"tilt_compliance": ("contact", "plate"), "velocity_command": ("integrated", "from-state")}
 #: One part of a key: `.name` (or `name` first) or `[index]`.
@@ -116,6 +126,7 @@ class Scenario:
     reference: dict[str, Any] = field(default_factory=lambda: dict(_REFERENCE))
     plate: list[dict[str, float]] = field(default_factory=list)
     obstacle: list[dict[str, Any]] = field(default_factory=list)
+    fault: list[dict[str, Any]] = field(default_factory=list)
 
     # ---------------------------------------------------------------- loading
 
@@ -152,6 +163,7 @@ class Scenario:
         s.reference = dict(_REFERENCE) | dict(_table(data, "reference"))
         s.plate = list(_list(data, "plate"))
         s.obstacle = list(_list(data, "obstacle"))
+        s.fault = list(_list(data, "fault"))
         s.validate()
         return s
 
@@ -183,10 +195,15 @@ class Scenario:
         unknown = sorted(set(self.reference) - set(_REFERENCE))
         if unknown:
             raise ScenarioError(f"reference.{unknown[0]}: unknown key (known: {', '.join(_REFERENCE)})")
-        _choice(self.reference, "path", ("circle", "hold"), "circle", where="reference.")
+        _choice(self.reference, "path", ("circle", "hold", "line"), "circle", where="reference.")
+        _vector(self.reference, "velocity", 2, where="reference.")
         _number(self.reference, "radius", 0.08, minimum=0.0, where="reference.")
         _number(self.reference, "period", 10.0, positive=True, where="reference.")
         _number(self.reference, "start", 0.0, minimum=0.0, where="reference.")
+        try:
+            parse_faults(self.fault, ts)
+        except FaultError as e:
+            raise ScenarioError(str(e)) from None
         try:  # keyframes, against a stand-in scene with the right sizes
             Timeline(_Placeholder(self.scene_config()), self.plate, [o.get("path", []) for o in self.obstacle])  # type: ignore[arg-type]
         except EventError as e:

@@ -29,14 +29,51 @@ pub enum Fault {
         /// Smallest singular value (or its lower bound).
         sigma_min: f64,
     },
-    /// A force beyond the safety limits.
+    /// A force or torque beyond the safety limits.
     ForceLimit {
-        /// Wrench index (0 = Fx, 1 = Fy, 2 = Fz).
+        /// Wrench index (0 = Fx, 1 = Fy, 2 = Fz, 3–5 = Fα, Fβ, Fγ).
         axis: usize,
-        /// The force, N.
+        /// The force, N (torque, N·m).
+        value: f64,
+        /// The limit.
+        limit: f64,
+    },
+    /// `Fz` pulls the tool ([`Safety::max_pull`]): the sensor's sign or
+    /// frame is wrong, or the tool is caught.
+    Pull {
+        /// `Fz`, N.
         value: f64,
         /// The limit, N.
         limit: f64,
+    },
+    /// The wrench repeated bit for bit for [`Safety::frozen_ticks`] ticks:
+    /// the sensor stream has stalled.
+    Frozen {
+        /// Ticks it has not changed.
+        ticks: u32,
+    },
+    /// The environment did work on the tool along tool x or y or about
+    /// tool x or y ([`Safety::max_active_work`]): that axis's sign or frame
+    /// is wrong.
+    ActiveWork {
+        /// Wrench index: 0 = Fx, 1 = Fy, 3 = Fα, 4 = Fβ.
+        axis: usize,
+        /// The work, J (forgetting sum).
+        work: f64,
+        /// The limit, J.
+        limit: f64,
+    },
+    /// A joint within [`Safety::joint_limit_margin`] of its URDF limit (or
+    /// beyond it).
+    JointLimit {
+        /// Joint index along the chain.
+        joint: usize,
+        /// Its position, rad or m.
+        value: f64,
+        /// Its lower and upper limits.
+        lower: f64,
+        /// See `lower`.
+        upper: f64,
     },
     /// Kinematics failed (e.g. the RPY singularity `cos β = 0`).
     Kinematics(KinematicsError),
@@ -57,12 +94,42 @@ impl fmt::Display for Fault {
                 "level 1 is singular: rank {rank} of {rows} rows (sigma_min {sigma_min:e}); stop the arm"
             ),
             Self::ForceLimit { axis, value, limit } => {
-                let name = ["Fx", "Fy", "Fz"][(*axis).min(2)];
+                let (name, unit) = AXES[(*axis).min(5)];
                 write!(
                     f,
-                    "{name} = {value} N is beyond the safety limit {limit} N; stop the arm"
+                    "{name} = {value} {unit} is beyond the safety limit {limit} {unit}; stop the arm"
                 )
             }
+            Self::Pull { value, limit } => write!(
+                f,
+                "Fz = {value} N pulls the tool (limit {limit} N): a surface only pushes; check the sensor's sign and frame; stop the arm"
+            ),
+            Self::Frozen { ticks } => write!(
+                f,
+                "the wrench has not changed for {ticks} ticks: the sensor stream has stalled; stop the arm"
+            ),
+            Self::ActiveWork { axis, work, limit } => write!(
+                f,
+                "the contact did {work:.3} J of work on the tool {} (limit {limit} J): a passive surface cannot; check the sign of {}; stop the arm",
+                [
+                    "along tool x",
+                    "along tool y",
+                    "along tool z",
+                    "about tool x",
+                    "about tool y",
+                    "about tool z"
+                ][(*axis).min(5)],
+                AXES[(*axis).min(5)].0
+            ),
+            Self::JointLimit {
+                joint,
+                value,
+                lower,
+                upper,
+            } => write!(
+                f,
+                "joint {joint} at {value} is at its limit [{lower}, {upper}]; stop the arm"
+            ),
             Self::Kinematics(e) => write!(f, "kinematics: {e}"),
             Self::Hierarchy(e) => write!(f, "hierarchy: {e}"),
         }
@@ -83,7 +150,17 @@ impl From<HierarchyError> for Fault {
     }
 }
 
-/// Finite inputs and forces within the safety limits.
+/// Names and units of the wrench's axes, for messages.
+const AXES: [(&str, &str); 6] = [
+    ("Fx", "N"),
+    ("Fy", "N"),
+    ("Fz", "N"),
+    ("Falpha", "N·m"),
+    ("Fbeta", "N·m"),
+    ("Fgamma", "N·m"),
+];
+
+/// Finite inputs, forces and torques within the safety limits, no pull.
 pub(crate) fn check_input<const N: usize>(input: &Input<N>, safety: &Safety) -> Result<(), Fault> {
     check_finite(input.q.as_slice(), "q")?;
     check_finite(input.qd.as_slice(), "qd")?;
@@ -101,11 +178,16 @@ pub(crate) fn check_input<const N: usize>(input: &Input<N>, safety: &Safety) -> 
         }
     }
     let f = &input.wrench;
-    for (axis, limit) in [
-        (0, safety.max_lateral_force),
-        (1, safety.max_lateral_force),
-        (2, safety.max_normal_force),
-    ] {
+    let (lateral, torque) = (safety.max_lateral_force, safety.max_torque);
+    let limits = [
+        lateral,
+        lateral,
+        safety.max_normal_force,
+        torque,
+        torque,
+        torque,
+    ];
+    for (axis, &limit) in limits.iter().enumerate() {
         if libm::fabs(f[axis]) > limit {
             return Err(Fault::ForceLimit {
                 axis,
@@ -113,6 +195,12 @@ pub(crate) fn check_input<const N: usize>(input: &Input<N>, safety: &Safety) -> 
                 limit,
             });
         }
+    }
+    if f[2] > safety.max_pull {
+        return Err(Fault::Pull {
+            value: f[2],
+            limit: safety.max_pull,
+        });
     }
     Ok(())
 }

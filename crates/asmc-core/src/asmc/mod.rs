@@ -44,6 +44,7 @@ use crate::constraints::{ConstraintValues, LEVEL1_ROWS, constraint_values, level
 use crate::gains::{AdaptiveWeight, ConstraintKind, GainMode, reaching_floor, sign};
 use crate::hierarchy::{Hierarchy, RowMask};
 use crate::jacobian_error::with_jacobian_error;
+use crate::monitor::Monitor;
 use crate::{Chain, Kinematics};
 
 /// What is kept between ticks.
@@ -65,6 +66,10 @@ pub struct Asmc<const N: usize> {
     weights: [AdaptiveWeight; LEVEL1_ROWS],
     history: Option<History>,
     phase: Phase,
+    /// Input checks that look back over ticks.
+    monitor: Monitor,
+    /// Ticks in a row in contact with `Fz` above `approach.lost_force`.
+    lost: u32,
     /// Per-tick kinematics storage (filled in place, not moved).
     kinematics: Kinematics<N>,
     /// Per-tick storage of the analytic Jacobian `J` of level 2.
@@ -104,6 +109,8 @@ impl<const N: usize> Asmc<N> {
             weights,
             history: None,
             phase,
+            monitor: Monitor::new(),
+            lost: 0,
             kinematics: Kinematics::default(),
             jacobian: SMatrix::zeros(),
         })
@@ -135,6 +142,8 @@ impl<const N: usize> Asmc<N> {
             }
         }
         self.history = None;
+        self.monitor = Monitor::new();
+        self.lost = 0;
         self.phase = if self.config.approach.enabled {
             Phase::Approach
         } else {
@@ -153,6 +162,9 @@ impl<const N: usize> Asmc<N> {
         // (J̇ q̇ is not used by the ASMC: level 2 is eq. (37) as printed.)
         self.chain.jacobians_into(&input.q, &mut self.kinematics)?;
         let k = &self.kinematics;
+        let monitor = self
+            .monitor
+            .check(&self.chain, input, &k.jacobian_tool, &c.safety, c.ts)?;
         let p = k.pose_vector();
         let jn_with_error;
         let (jn, j) = if c.jacobian_error == 0.0 {
@@ -196,6 +208,16 @@ impl<const N: usize> Asmc<N> {
         let mut phase = self.phase;
         if phase == Phase::Approach && f[2] <= c.approach.switch_force {
             phase = Phase::Contact;
+        }
+        // Contact lost (the surface dropped away): back to the approach.
+        let mut lost = if phase == Phase::Contact && f[2] > c.approach.lost_force {
+            self.lost.saturating_add(1)
+        } else {
+            0
+        };
+        if c.approach.lost_ticks > 0 && lost >= c.approach.lost_ticks {
+            phase = Phase::Approach;
+            lost = 0;
         }
 
         // Level 1.
@@ -273,6 +295,8 @@ impl<const N: usize> Asmc<N> {
         // Commit the state only now (a fault leaves it untouched).
         self.weights = weights;
         self.phase = phase;
+        self.monitor = monitor;
+        self.lost = lost;
         self.history = Some(History {
             p_ref,
             pd_ref,

@@ -1,0 +1,156 @@
+"""Faults, each a shipped `fault-*` scenario run in full and recorded: the
+documented reaction (held, re-approached, or stopped with a named fault at
+the right time), a clear status, finite joint commands, and a complete log
+that reads back the same ticks and the same fault. Also the sensor-fault
+injection itself (asmc.sim.faults) and its errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from asmc.sim import Scenario, run
+from asmc.sim.faults import AXES, FaultError, Sensor, parse
+from asmc.sim.metrics import summary
+from asmc.sim.report import read
+from asmc.sim.scenario import ScenarioError, names
+
+#: scenario → (status, the fault's text, when it stops: (from, to) s).
+EXPECTED = {
+    "fault-freeze": ("stopped", "has not changed for 10 ticks", (10.19, 10.23)),
+    "fault-spike": ("completed", None, None),
+    "fault-nan": ("stopped", "wrench[2] is NaN", (10.0, 10.01)),
+    "fault-flip-fz": ("stopped", "pulls the tool", (10.0, 10.01)),
+    "fault-flip-fx": ("stopped", "along tool x", (10.0, 22.0)),
+    "fault-flip-tx": ("stopped", "about tool x", (10.0, 14.0)),
+    "fault-drift": ("completed", None, None),
+    "fault-soft": ("completed", None, None),
+    "fault-stiff": ("completed", None, None),
+    "fault-contact-lost": ("completed", None, None),
+    "fault-obstacle-slam": ("stopped", "beyond the safety limit", (10.0, 10.6)),
+    "fault-joint-limit": ("stopped", "at its limit", (0.0, 5.0)),
+    "fault-out-of-reach": ("stopped", "at its limit", (10.0, 30.0)),
+}
+
+
+def test_every_fault_scenario_is_tested_here():
+    assert sorted(n for n in names() if n.startswith("fault-")) == sorted(EXPECTED)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """Every fault scenario, recorded (module-wide: several tests look at each)."""
+    out = tmp_path_factory.mktemp("faults")
+    return {name: run(Scenario.load(name), record=out / f"{name}.mcap") for name in EXPECTED}
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED))
+def test_each_fault_ends_in_its_documented_reaction_with_a_complete_log(runs, name):
+    status, text, when = EXPECTED[name]
+    result = runs[name]
+    m = result.metrics()
+    assert m["status"] == status, m["faults"]
+    tr = result.traces
+    assert np.isfinite(tr.command).all(), "a non-finite joint command"
+    if text is None:
+        assert result.faults == [] and m["duration"] == pytest.approx(result.scenario.duration)
+    else:
+        assert len(result.faults) == 1 and text in result.faults[0], result.faults
+        stopped = float(result.faults[0].split(" s:")[0].removeprefix("t = "))
+        assert when[0] <= stopped <= when[1], result.faults[0]
+        assert "stop the arm" in result.faults[0]
+    # The log has every tick the run had, and says how it ended.
+    logged, _, meta = read(result.mcap)
+    assert len(logged.t) == len(tr.t) and meta["scenario"] == name
+    np.testing.assert_array_equal(logged.wrench, tr.wrench)  # what the controller read, faults included
+    assert [f.split(": ", 1)[1] for f in logged.faults] == [
+        f"fault, arm stopped: {f.split(': ', 1)[1]}" for f in result.faults
+    ]
+
+
+def test_a_spike_within_the_limits_is_ridden_through(runs):
+    tr = runs["fault-spike"].traces
+    k = int(np.flatnonzero(np.isclose(tr.t, 10.0))[0])
+    assert tr.wrench[k, 0] - tr.true_wrench[k, 0] == pytest.approx(40.0, abs=2.0)  # the spike, as read
+    assert tr.active[k, 3], "the x inequality did not switch on for the spike"
+    after = tr.t > 12.0
+    assert np.abs(tr.wrench[after, 0]).max() < 10.0 and abs(tr.wrench[after, 2].mean() + 15.0) < 1.0
+
+
+def test_a_drifting_bias_is_held_in_the_reading_and_moves_the_true_force(runs):
+    """Not detectable from the wrench: the reading is held at −15 N while
+    the true force follows the bias (+2 N of drift: −17 N)."""
+    tr = runs["fault-drift"].traces
+    late = tr.t > 26.0
+    assert tr.wrench[late, 2].mean() == pytest.approx(-15.0, abs=1.0)
+    assert (tr.true_wrench[late, 2] - tr.wrench[late, 2]).mean() == pytest.approx(-2.0, abs=0.3)
+
+
+def test_a_softer_or_stiffer_plate_is_held(runs):
+    for name, rms in (("fault-soft", 2.5), ("fault-stiff", 15.0)):
+        tr = runs[name].traces
+        after = tr.t > 12.0
+        err = tr.wrench[after, 2] + 15.0
+        assert abs(err.mean()) < 2.5 and np.sqrt(np.mean(err**2)) < rms, (name, err.mean())
+        assert np.abs(tr.true_wrench[:, 2]).max() < 100.0
+
+
+def test_lost_contact_is_re_approached_and_found_again(runs):
+    result = runs["fault-contact-lost"]
+    tr, m = result.traces, result.metrics()
+    assert m["reapproaches"] >= 1
+    assert not tr.contact[(tr.t > 11.0) & (tr.t < 15.0)].any(), "pressed on while the plate was away"
+    assert tr.contact[(tr.t > 19.0) & (tr.t < 20.0)].all(), "the approach did not find the lowered plate"
+    assert np.abs(tr.true_wrench[:, 2]).max() < 100.0
+    assert tr.contact[tr.t > 30.0].all(), "never back in contact"
+    back = tr.t > 32.0
+    assert abs(tr.wrench[back, 2].mean() + 15.0) < 1.0
+    assert "re-approached" in summary(m, "x")
+
+
+# ------------------------------------------------------------------ injection
+
+
+def test_faults_change_the_reading_as_documented():
+    faults = parse(
+        [
+            {"kind": "freeze", "t": 1.0, "duration": 0.5},
+            {"kind": "spike", "t": 3.0, "axis": "fy", "value": 7.0},
+            {"kind": "nan", "t": 4.0, "duration": 0.1, "axis": "tz"},
+            {"kind": "flip", "t": 5.0, "axis": "fx"},
+            {"kind": "drift", "t": 6.0, "duration": 2.0, "axis": "fz", "rate": 0.5},
+        ],
+        ts=0.02,
+    )
+    s = Sensor(faults)
+    w = np.arange(1.0, 7.0)
+    np.testing.assert_array_equal(s.read(0.98, w), w)
+    held = s.read(1.0, w)
+    np.testing.assert_array_equal(s.read(1.2, w + 5.0), held)  # frozen at its first value
+    np.testing.assert_array_equal(s.read(1.5, w + 5.0), w + 5.0)  # over
+    assert s.read(3.0, w)[1] == 9.0 and s.read(3.02, w)[1] == 2.0  # one tick
+    assert np.isnan(s.read(4.0, w)[5]) and not np.isnan(s.read(4.1, w)).any()
+    assert s.read(5.5, w)[0] == -1.0
+    assert s.read(7.0, w)[2] == pytest.approx(3.0 + 0.5)
+    assert s.read(9.0, w)[2] == pytest.approx(3.0 + 1.0)  # the drift is kept after it stops growing
+    assert [f.describe() for f in faults][3] == "sensor fault: fx flips sign"
+    assert AXES.index("tz") == 5
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ({"kind": "melt", "t": 1.0}, r"fault\[0\].kind: one of"),
+        ({"kind": "flip", "t": 1.0}, r"fault\[0\].axis: one of"),
+        ({"kind": "flip", "t": 1.0, "axis": "fw"}, r"fault\[0\].axis"),
+        ({"kind": "spike", "t": 1.0, "axis": "fx"}, r"fault\[0\].value: required"),
+        ({"kind": "freeze", "t": -1.0}, r"fault\[0\].t: must be ≥ 0"),
+        ({"kind": "freeze", "t": 1.0, "axis": "fx"}, r"fault\[0\].axis: not a key of a freeze fault"),
+        ({"kind": "drift", "t": 1.0, "axis": "fz", "rate": float("nan")}, r"fault\[0\].rate: expected a finite"),
+    ],
+)
+def test_bad_fault_entries_name_the_key(entry, message):
+    with pytest.raises(FaultError, match=message):
+        parse([entry], ts=0.02)
+    with pytest.raises(ScenarioError, match=message):
+        Scenario.load("circle", {"fault": [entry]})
