@@ -158,6 +158,8 @@ class NumpyAsmc:
             s_eq = np.sign(phi[:3]) * np.sign(prev[:3])
             f_asg = np.where((prev[3:] > 0) & (phi[3:] > 0), 1.0, np.where((prev[3:] > 0) & (phi[3:] < 0), -1.0, 0.0))
             self.w = np.abs(self.w + ts * mu * np.concatenate([s_eq, f_asg]))
+            bound = np.array([np.inf if m is None else m for m in c["max_weights"]])
+            self.w = np.minimum(self.w, bound)  # the library's bound (not in the paper)
         # Level 1, (34) with the sign of the environment-on-tool wrench.
         rows = [2, 3, 4, 0, 1]
         h = np.zeros((5, 6))

@@ -144,6 +144,21 @@ impl AdaptiveWeight {
         self.mode
     }
 
+    /// Bound the weight from above: `W̄ ← min(W̄, max)` (not in the paper;
+    /// [`Config::max_weights`](crate::asmc::Config::max_weights)).
+    ///
+    /// ```
+    /// use asmc_core::gains::{AdaptiveWeight, ConstraintKind, GainMode};
+    /// let mut w = AdaptiveWeight::new(ConstraintKind::Equality, 0.9, GainMode::Fixed).unwrap();
+    /// w.cap(0.5);
+    /// assert_eq!(w.weight(), 0.5);
+    /// w.cap(2.0);
+    /// assert_eq!(w.weight(), 0.5);
+    /// ```
+    pub fn cap(&mut self, max: f64) {
+        self.weight = self.weight.min(max);
+    }
+
     /// Forget the history (e.g. when the controller re-enters contact); the
     /// weight is kept.
     pub fn reset_history(&mut self) {

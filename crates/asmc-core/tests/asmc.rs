@@ -237,6 +237,7 @@ fn a_singular_level_1_is_a_fault() {
         u_plus: s.u_plus,
         weights: s.weights,
         gain_modes: s.gain_modes,
+        max_weights: s.max_weights,
         tracking: s.tracking,
         posture: asmc_core::asmc::Posture {
             kv: 0.5,

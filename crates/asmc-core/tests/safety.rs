@@ -183,3 +183,32 @@ fn safety_fields_are_validated_for_both_controllers() {
         assert_eq!(e.field, field);
     }
 }
+
+#[test]
+fn a_bounded_weight_stops_growing_at_its_bound_and_a_bound_below_the_start_is_refused() {
+    let q = home();
+    let mut c = Config::sawyer();
+    c.approach.enabled = false;
+    c.gain_modes[0] = asmc_core::gains::GainMode::Adaptive { mu: 5.0, window: 1 };
+    assert_eq!(c.max_weights[0], Some(1.0));
+    let mut ctl = Asmc::new(common::sawyer(), c).unwrap();
+    // Fz held above its reference: φz keeps one sign and W̄z grows by 0.1 a tick.
+    let mut last = 0.0;
+    for tick in 0..40 {
+        let mut w = pressing(tick);
+        w[2] = -10.0 + 1e-3 * tick as f64;
+        let out = ctl
+            .step(&Input::new(q, SVector::zeros(), w, pose(&q)))
+            .unwrap();
+        last = out.diagnostics.weights[0];
+        assert!(last <= 1.0, "tick {tick}: W̄z = {last}");
+    }
+    assert_eq!(last, 1.0);
+    let mut c = Config::sawyer();
+    c.max_weights[3] = Some(0.01); // below the initial 0.069
+    assert_eq!(
+        Asmc::new(common::sawyer(), c).unwrap_err().field,
+        "max_weights"
+    );
+    assert_eq!(Config::paper().max_weights, [None; 5]);
+}

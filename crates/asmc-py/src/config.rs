@@ -27,6 +27,19 @@ fn floats<const L: usize>(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[f64; L]>
     })
 }
 
+/// `L` numbers or Nones (`None` for a row without a bound).
+fn optional_floats<const L: usize>(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[Option<f64>; L]> {
+    let list: Vec<Option<f64>> = v.extract().map_err(|_| {
+        PyValueError::new_err(format!("{key}: expected a sequence of {L} numbers or None"))
+    })?;
+    list.try_into().map_err(|l: Vec<Option<f64>>| {
+        PyValueError::new_err(format!(
+            "{key}: expected {L} numbers or None, got {}",
+            l.len()
+        ))
+    })
+}
+
 /// `None` for Python's None, else a number.
 fn optional_float(v: &Bound<'_, PyAny>, key: &str) -> PyResult<Option<f64>> {
     if v.is_none() {
@@ -228,6 +241,7 @@ impl AsmcConfig {
         d.set_item("targets", t)?;
         d.set_item("u_plus", c.u_plus)?;
         d.set_item("weights", c.weights.to_vec())?;
+        d.set_item("max_weights", c.max_weights.to_vec())?;
         let modes = PyList::empty(py);
         for m in &c.gain_modes {
             modes.append(gain_mode_dict(py, m)?)?;
@@ -278,6 +292,7 @@ impl AsmcConfig {
             "targets.k" => c.targets.k = floats::<5>(v, key)?,
             "u_plus" => c.u_plus = float(v, key)?,
             "weights" => c.weights = floats::<5>(v, key)?,
+            "max_weights" => c.max_weights = optional_floats::<5>(v, key)?,
             "gain_modes" => c.gain_modes = gain_modes(v, key)?,
             "tracking.kv" => c.tracking.kv = float(v, key)?,
             "tracking.kp" => c.tracking.kp = float(v, key)?,
@@ -422,10 +437,12 @@ config_methods!(AsmcConfig, CoreConfig<N>, CoreConfig::sawyer(), {
         }
     }
 
-    /// §6.1 with orientation weights 0.3 and the reaching floor at margin
-    /// 1.5 (``reaching_floor``), which keeps |Fx|, |Fy| within their limits
-    /// over obstacles; the default. Set ``reaching_floor = None`` for the
-    /// paper's law (22) alone.
+    /// §6.1 with orientation weights 0.3, the reaching floor at margin 1.5
+    /// (``reaching_floor``), which keeps |Fx|, |Fy| within their limits
+    /// over obstacles, and W̄z bounded at 1.0 (``max_weights``: a 10 N
+    /// chattering band on the 8600 N/m plate); the default. Set
+    /// ``reaching_floor = None`` and ``max_weights = [None] * 5`` for the
+    /// paper's laws (21)–(22) alone.
     #[staticmethod]
     fn sawyer() -> Self {
         Self {

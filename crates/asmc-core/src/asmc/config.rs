@@ -180,6 +180,14 @@ pub struct Config<const N: usize> {
     pub weights: [f64; LEVEL1_ROWS],
     /// Adaptation per level-1 row: ASG (`μ`, window) or FSG.
     pub gain_modes: [GainMode; LEVEL1_ROWS],
+    /// Upper bounds on the adaptive weights per row (`None`: unbounded, the
+    /// paper's laws (21)–(22)), ≥ the initial weight. [`Config::sawyer`]
+    /// bounds `W̄z` at 1.0, where the chattering band of eq. (20),
+    /// `Ts u⁺ W̄ k`, is 10 N on the 8600 N/m plate — the peak chattering
+    /// the paper reports in `σeq,z` (§7.5). Without it `W̄z` drifts up
+    /// under command latency (0.33 → 2.4 over 2400 s;
+    /// `docs/lateral-force-bound.md`).
+    pub max_weights: [Option<f64>; LEVEL1_ROWS],
     /// Level 2.
     pub tracking: Tracking,
     /// Level 3.
@@ -238,6 +246,7 @@ impl Config<7> {
             u_plus: 0.06,
             weights: [0.33, 16.0, 16.0, 0.069, 0.069],
             gain_modes: [asg; LEVEL1_ROWS],
+            max_weights: [None; LEVEL1_ROWS],
             tracking: Tracking {
                 kv: 5.0,
                 kp: 3.0,
@@ -276,7 +285,8 @@ impl Config<7> {
     /// inside `A₁` (about 15 for α, β), so its printed weights correspond to
     /// ours divided by those factors (16/15 ≈ 1.1).
     ///
-    /// It also turns on the [reaching floor](Config::reaching_floor) with
+    /// It bounds `W̄z` at 1.0 ([`Config::max_weights`]) and turns on the
+    /// [reaching floor](Config::reaching_floor) with
     /// margin 1.5, the library's addition that keeps the lateral force
     /// bound `|Fx| ≤ Fx,max`, `|Fy| ≤ Fy,max` (within the chattering band)
     /// while the tool rides over obstacles: the paper's law (22) alone,
@@ -295,6 +305,7 @@ impl Config<7> {
         c.weights[1] = 0.3;
         c.weights[2] = 0.3;
         c.reaching_floor = Some(1.5);
+        c.max_weights[0] = Some(1.0);
         c
     }
 }
@@ -382,6 +393,16 @@ impl<const N: usize> Config<N> {
                     value: v as f64,
                 },
             })?;
+        }
+        for (i, max) in self.max_weights.iter().enumerate() {
+            if let Some(m) = *max {
+                check(
+                    m.is_finite() && m >= self.weights[i],
+                    "max_weights",
+                    "finite and >= the initial weight of its row",
+                    m,
+                )?;
+            }
         }
         let tr = &self.tracking;
         non_negative("tracking.kv", tr.kv)?;

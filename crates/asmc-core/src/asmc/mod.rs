@@ -233,6 +233,9 @@ impl<const N: usize> Asmc<N> {
                 }
                 for (i, w) in weights.iter_mut().enumerate() {
                     w.update(values.phi[i], c.ts);
+                    if let Some(max) = c.max_weights[i] {
+                        w.cap(max);
+                    }
                 }
                 let mut wv = SVector::<f64, LEVEL1_ROWS>::from_fn(|i, _| weights[i].weight());
                 if let Some(margin) = c.reaching_floor {
