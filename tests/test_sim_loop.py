@@ -220,9 +220,7 @@ def obstacle_scenarios() -> list[str]:
     from asmc.sim.scenario import names
 
     return [
-        n
-        for n in names()
-        if (s := Scenario.load(n)).obstacle and s.controller == "asmc" and not n.startswith("fault-")
+        n for n in names() if (s := Scenario.load(n)).obstacle and s.controller == "asmc" and not n.startswith("fault-")
     ]
 
 

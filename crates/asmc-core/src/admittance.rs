@@ -168,7 +168,7 @@ impl<const N: usize> Admittance<N> {
             config,
             hierarchy,
             history: None,
-            monitor: Monitor::new(),
+            monitor: Monitor::new(&config.safety, config.ts),
             kinematics: Kinematics::default(),
         })
     }
@@ -186,7 +186,7 @@ impl<const N: usize> Admittance<N> {
     /// Forget the reference history and what the input checks remember.
     pub fn reset(&mut self) {
         self.history = None;
-        self.monitor = Monitor::new();
+        self.monitor = Monitor::new(&self.config.safety, self.config.ts);
     }
 
     /// One tick of (44) over level 3. On a [`Fault`] the state is unchanged.

@@ -36,14 +36,18 @@ pub(crate) struct Monitor {
     /// Forgetting sums of the environment's work along tool x, y and
     /// about tool x, y (α, β), J.
     work: [f64; 4],
+    /// What the sums keep of themselves per tick, `e^(−Ts/τ)`.
+    keep: f64,
 }
 
 impl Monitor {
-    pub(crate) const fn new() -> Self {
+    /// A monitor for ticks of `ts` seconds under `safety`.
+    pub(crate) fn new(safety: &Safety, ts: f64) -> Self {
         Self {
             last_wrench: None,
             repeats: 0,
             work: [0.0; 4],
+            keep: libm::exp(-ts / safety.work_time),
         }
     }
 
@@ -58,6 +62,7 @@ impl Monitor {
         safety: &Safety,
         ts: f64,
     ) -> Result<Self, Fault> {
+        let keep = self.keep;
         let (q, qd, wrench) = (&input.q, &input.qd, &input.wrench);
         if let Some(margin) = safety.joint_limit_margin {
             check_joint_limits(chain, q, margin)?;
@@ -76,7 +81,6 @@ impl Monitor {
                 ticks: next.repeats,
             });
         }
-        let keep = libm::exp(-ts / safety.work_time);
         let limits = [safety.max_active_work, safety.max_active_work_torque];
         for (i, axis) in [0usize, 1, 3, 4].into_iter().enumerate() {
             let Some(limit) = limits[i / 2] else { continue };
@@ -143,7 +147,7 @@ mod tests {
         let (c, q, s) = (chain(), home(), Safety::default_stops());
         let jn = c.kinematics(&q, &SVector::zeros()).unwrap().jacobian_tool;
         let w = Vector6::new(0.1, 0.2, -15.0, 0.0, 0.0, 0.0);
-        let mut m = Monitor::new();
+        let mut m = Monitor::new(&s, 0.02);
         for _ in 0..s.frozen_ticks {
             m = check(&m, (&c, &q, &SVector::zeros()), &w, &jn, &s).unwrap();
         }
@@ -162,7 +166,7 @@ mod tests {
             m = check(&m, (&c, &q, &SVector::zeros()), &moved, &jn, &off).unwrap();
         }
         // Exact zeros (a noise-free plant out of contact) are not counted.
-        let mut m = Monitor::new();
+        let mut m = Monitor::new(&s, 0.02);
         for _ in 0..100 {
             m = check(&m, (&c, &q, &SVector::zeros()), &Vector6::zeros(), &jn, &s).unwrap();
         }
@@ -177,8 +181,8 @@ mod tests {
         let qd = pinv * Vector6::new(0.05, 0.0, 0.0, 0.0, 0.0, 0.0);
         let v = (jn * qd)[0];
         assert!((v - 0.05).abs() < 1e-9);
-        let mut passive = Monitor::new();
-        let mut flipped = Monitor::new();
+        let mut passive = Monitor::new(&s, 0.02);
+        let mut flipped = Monitor::new(&s, 0.02);
         let mut stopped = None;
         for tick in 0..2000 {
             let noise = if tick % 2 == 0 { 1e-9 } else { -1e-9 }; // not frozen
@@ -207,7 +211,13 @@ mod tests {
         for (value, stops) in [(hi - 0.02, false), (hi - 0.005, true), (hi + 0.1, true)] {
             let mut q = home();
             q[3] = value;
-            let r = check(&Monitor::new(), (&c, &q, &SVector::zeros()), &w, &jn, &s);
+            let r = check(
+                &Monitor::new(&s, 0.02),
+                (&c, &q, &SVector::zeros()),
+                &w,
+                &jn,
+                &s,
+            );
             assert_eq!(r.is_err(), stops, "q3 = {value}: {r:?}");
             if let Err(Fault::JointLimit { joint, upper, .. }) = r {
                 assert_eq!((joint, upper), (3, hi));

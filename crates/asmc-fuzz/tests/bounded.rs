@@ -2,6 +2,8 @@
 //! seed corpora (`fuzz/corpus/<target>/`, and what fuzzing found and was
 //! kept there), then random byte strings (proptest).
 
+#![allow(clippy::panic)]
+
 use std::path::Path;
 
 use proptest::prelude::*;

@@ -109,7 +109,7 @@ impl<const N: usize> Asmc<N> {
             weights,
             history: None,
             phase,
-            monitor: Monitor::new(),
+            monitor: Monitor::new(&config.safety, config.ts),
             lost: 0,
             kinematics: Kinematics::default(),
             jacobian: SMatrix::zeros(),
@@ -142,7 +142,7 @@ impl<const N: usize> Asmc<N> {
             }
         }
         self.history = None;
-        self.monitor = Monitor::new();
+        self.monitor = Monitor::new(&self.config.safety, self.config.ts);
         self.lost = 0;
         self.phase = if self.config.approach.enabled {
             Phase::Approach
