@@ -255,6 +255,17 @@ def random_tick(rng, q0, kin_fn):
     return q, qd, f, p_ref, kin
 
 
+def config_for(controller):
+    """The sawyer preset in contact, with ("asmc-floor") or without the
+    reaching floor, or the CAC's paper preset ("admittance")."""
+    if not controller.startswith("asmc"):
+        return asmc.AdmittanceConfig.paper()
+    cfg = asmc.AsmcConfig.sawyer()
+    cfg["approach.enabled"] = False
+    cfg["reaching_floor"] = 1.5 if controller == "asmc-floor" else None
+    return cfg
+
+
 def assert_close(rust, numpy, what):
     scale = max(1.0, np.linalg.norm(numpy))
     err = np.linalg.norm(rust - numpy)
@@ -265,12 +276,7 @@ def assert_close(rust, numpy, what):
 def test_one_tick_matches_the_numpy_reference(world, controller):
     model, data, site, chain = world
     rng = np.random.default_rng(11)
-    if controller.startswith("asmc"):
-        cfg = asmc.AsmcConfig.sawyer()
-        cfg["approach.enabled"] = False
-        cfg["reaching_floor"] = 1.5 if controller == "asmc-floor" else None
-    else:
-        cfg = asmc.AdmittanceConfig.paper()
+    cfg = config_for(controller)
     d = cfg.to_dict()
     q0 = np.array(d["posture"]["q0"])
     for i in range(200):
@@ -291,13 +297,9 @@ def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
     model, data, site, chain = world
     rng = np.random.default_rng(12)
     smc = controller.startswith("asmc")
+    cfg = config_for(controller)
     if smc:
-        cfg = asmc.AsmcConfig.sawyer()
-        cfg["approach.enabled"] = False
-        cfg["reaching_floor"] = 1.5 if controller == "asmc-floor" else None
         cfg["gain_modes"] = [{"mode": "adaptive", "mu": 0.5, "window": 1}] * 5  # adapt visibly
-    else:
-        cfg = asmc.AdmittanceConfig.paper()
     cfg["safety.max_active_work"] = None  # random forces are no passive contact
     d = cfg.to_dict()
     q0 = np.array(d["posture"]["q0"])
@@ -335,12 +337,7 @@ def test_a_jacobian_error_changes_the_jacobians_the_controller_uses(world, contr
     CAC's Md Jn and Cd Jn q̇), and not the one built on the true Jn."""
     model, data, site, chain = world
     rng = np.random.default_rng(13)
-    if controller.startswith("asmc"):
-        cfg = asmc.AsmcConfig.sawyer()
-        cfg["approach.enabled"] = False
-        cfg["reaching_floor"] = 1.5 if controller == "asmc-floor" else None
-    else:
-        cfg = asmc.AdmittanceConfig.paper()
+    cfg = config_for(controller)
     cfg["jacobian_error"] = 0.15
     d = cfg.to_dict()
     reference = NumpyAsmc if controller.startswith("asmc") else NumpyAdmittance
@@ -365,15 +362,11 @@ def test_feed_forward_bounded_errors_and_masked_rows_match_the_numpy_reference(w
     model, data, site, chain = world
     rng = np.random.default_rng(14)
     smc = controller.startswith("asmc")
+    cfg = config_for(controller)
     if smc:
-        cfg = asmc.AsmcConfig.sawyer()
-        cfg["approach.enabled"] = False
-        cfg["reaching_floor"] = 1.5 if controller == "asmc-floor" else None
         cfg["tracking.normal_rows"] = normal_rows
         cfg["tracking.max_position_error"] = 0.01
         cfg["tracking.max_angle_error"] = 0.05
-    else:
-        cfg = asmc.AdmittanceConfig.paper()
     cfg["safety.max_active_work"] = None  # random forces are no passive contact
     d = cfg.to_dict()
     q0 = np.array(d["posture"]["q0"])
