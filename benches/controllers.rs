@@ -3,9 +3,9 @@
 
 #![allow(clippy::expect_used, clippy::unwrap_used, clippy::panic)] // a bench may stop on bad set-up
 
-use asmc_benches::{sawyer, tick_inputs as inputs};
-use asmc_core::admittance::{Admittance, AdmittanceConfig};
-use asmc_core::asmc::{Asmc, Config};
+use asmc_benches::{all_run, bench_admittance, bench_config, sawyer, tick_inputs as inputs};
+use asmc_core::admittance::Admittance;
+use asmc_core::asmc::Asmc;
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
 
@@ -13,9 +13,8 @@ fn ticks(c: &mut Criterion) {
     let mut g = c.benchmark_group("tick");
     for (name, lateral) in [("no_inequality", 2.0), ("inequality_active", 24.0)] {
         let set = inputs(lateral);
-        let mut config = Config::sawyer();
-        config.approach.enabled = false;
-        let mut asmc = Asmc::new(sawyer().expect("urdf"), config).expect("config");
+        let mut asmc = Asmc::new(sawyer().expect("urdf"), bench_config()).expect("config");
+        assert!(all_run(&set, |x| asmc.step(x).map(drop)), "a refused tick");
         let mut i = 0usize;
         g.bench_function(format!("asmc/{name}"), |b| {
             b.iter(|| {
@@ -23,8 +22,8 @@ fn ticks(c: &mut Criterion) {
                 black_box(asmc.step(black_box(&set[i])))
             })
         });
-        let mut cac =
-            Admittance::new(sawyer().expect("urdf"), AdmittanceConfig::paper()).expect("config");
+        let mut cac = Admittance::new(sawyer().expect("urdf"), bench_admittance()).expect("config");
+        assert!(all_run(&set, |x| cac.step(x).map(drop)), "a refused tick");
         g.bench_function(format!("admittance/{name}"), |b| {
             b.iter(|| {
                 i = (i + 1) % set.len();

@@ -1,6 +1,8 @@
 //! Shared set-up of the criterion benches: the Sawyer chain and reproducible
 //! random joint states. Run the benches with `cargo bench -p asmc-benches`.
 
+use asmc_core::admittance::AdmittanceConfig;
+use asmc_core::asmc::{Config, Input, Safety};
 use asmc_core::{Chain, ChainError};
 use nalgebra::SVector;
 
@@ -105,4 +107,38 @@ pub fn tick_inputs(lateral: f64) -> Vec<asmc_core::asmc::Input<7>> {
             Some(asmc_core::asmc::Input::new(q, qd[i], w, p))
         })
         .collect()
+}
+
+/// The input checks of a bench loop: the defaults with the contact-work
+/// limits out of reach. Bench ticks cycle through random states, not a
+/// contact, so a work sum would pass its limit and stop the loop (a refused
+/// tick costs less and would flatter the numbers); with a limit it cannot
+/// reach, every check still runs at full cost.
+pub fn bench_safety() -> Safety {
+    Safety {
+        max_active_work: Some(1e300),
+        max_active_work_torque: Some(1e300),
+        ..Safety::default_stops()
+    }
+}
+
+/// The `sawyer` preset in contact (no approach), with [`bench_safety`].
+pub fn bench_config() -> Config<7> {
+    let mut c = Config::sawyer();
+    c.approach.enabled = false;
+    c.safety = bench_safety();
+    c
+}
+
+/// The CAC's `paper` preset with [`bench_safety`].
+pub fn bench_admittance() -> AdmittanceConfig<7> {
+    let mut c = AdmittanceConfig::paper();
+    c.safety = bench_safety();
+    c
+}
+
+/// Whether `step` takes every input of `set` (a bench must time ticks that
+/// run, not refused ones).
+pub fn all_run<E>(set: &[Input<7>], mut step: impl FnMut(&Input<7>) -> Result<(), E>) -> bool {
+    set.iter().all(|input| step(input).is_ok())
 }

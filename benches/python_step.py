@@ -33,6 +33,9 @@ def setup():
     chain = asmc.Chain.from_urdf(str(ref.URDF), "right_arm_base_link", "tool_tip")
     cfg = asmc.AsmcConfig.sawyer()
     cfg["approach.enabled"] = False
+    # The same tick again and again: the frozen-sensor check would refuse it
+    # after 10 (a refused tick costs less); with it off the check still runs.
+    cfg["safety.frozen_ticks"] = 0
     q = np.array(cfg["posture.q0"])
     f = np.array([1.0, -2.0, -14.0, 0.02, -0.01, 0.0])
     return chain, cfg, asmc.Asmc(chain, cfg), q, np.zeros(7), f, chain.kinematics(q).pose_vector
@@ -44,6 +47,7 @@ def main() -> None:
     data = mujoco.MjData(model)
     np_ctl = NumpyAsmc(cfg.to_dict())
 
+    ctl.step(q, qd, f, p)  # raises if the tick is refused
     step = median_us(lambda: ctl.step(q, qd, f, p), 20000)
     noop = median_us(lambda: chain.dof, 200000)
     reference = median_us(lambda: np_ctl.step(Kin(model, data, site, q, qd), q, qd, f, p), 500)

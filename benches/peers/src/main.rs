@@ -11,9 +11,12 @@
 use std::fmt::Write as _;
 use std::hint::black_box;
 
-use asmc_benches::{TickProblem, random_vectors, sawyer, tick_inputs, tick_problems};
-use asmc_core::admittance::{Admittance, AdmittanceConfig};
-use asmc_core::asmc::{Asmc, Config};
+use asmc_benches::{
+    TickProblem, all_run, bench_admittance, bench_config, random_vectors, sawyer, tick_inputs,
+    tick_problems,
+};
+use asmc_core::admittance::Admittance;
+use asmc_core::asmc::Asmc;
 use asmc_core::hierarchy::{DEFAULT_TOLERANCE, pseudo_inverse};
 use asmc_core::{Hierarchy, RowMask};
 use asmc_peers::time;
@@ -78,13 +81,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // inequality rows off and with the x row active.
     for (what, lateral) in [("inequality off", 2.0), ("inequality active", 24.0)] {
         let set = tick_inputs(lateral);
-        let mut config = Config::sawyer();
-        config.approach.enabled = false;
-        let mut asmc = Asmc::new(sawyer()?, config)?;
+        let mut asmc = Asmc::new(sawyer()?, bench_config())?;
+        if !all_run(&set, |x| asmc.step(x).map(drop)) {
+            return Err("a refused ASMC tick".into());
+        }
         time(&format!("asmc/ASMC tick, {what}"), 20_000, |i| {
             black_box(asmc.step(black_box(&set[i % set.len()])).ok());
         });
-        let mut cac = Admittance::new(sawyer()?, AdmittanceConfig::paper())?;
+        let mut cac = Admittance::new(sawyer()?, bench_admittance())?;
+        if !all_run(&set, |x| cac.step(x).map(drop)) {
+            return Err("a refused CAC tick".into());
+        }
         time(&format!("asmc/CAC tick, {what}"), 20_000, |i| {
             black_box(cac.step(black_box(&set[i % set.len()])).ok());
         });

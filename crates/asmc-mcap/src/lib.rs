@@ -220,7 +220,11 @@ fn stamp(t: u64) -> Value {
 
 fn num(out: &mut String, x: f64) {
     if x.is_finite() {
-        let _ = write!(out, "{x}");
+        // `Debug` is the shortest form that reads back exactly, with an
+        // exponent for large and small magnitudes. `Display` writes 1e300
+        // as 301 digits, which JSON readers may reject as out of range
+        // (found by fuzzing: `crates/asmc-fuzz`).
+        let _ = write!(out, "{x:?}");
     } else {
         out.push_str("null");
     }

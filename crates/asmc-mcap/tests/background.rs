@@ -31,9 +31,10 @@ fn record_ticks(rec: &mut BackgroundRecorder<7>, ticks: usize) {
     let mut ctl = Asmc::new(chain.clone(), cfg).unwrap();
     let q = SVector::<f64, 7>::from([0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382]);
     let qd = SVector::<f64, 7>::zeros();
-    let wrench = Vector6::new(0.0, 0.0, -14.0, 0.0, 0.0, 0.0);
     let reference = chain.kinematics(&q, &qd).unwrap().pose_vector();
     for i in 0..ticks {
+        // A live sensor: never the same reading twice in a row.
+        let wrench = Vector6::new(0.0, 0.0, -14.0 + 1e-3 * (i % 3) as f64, 0.0, 0.0, 0.0);
         let out = ctl.step(&Input::new(q, qd, wrench, reference)).unwrap();
         let command = qd + out.qdd * 0.02;
         rec.record(&Tick {

@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 use std::hint::black_box;
 
-use asmc_benches::{sawyer, tick_inputs};
+use asmc_benches::{all_run, bench_config, bench_safety, sawyer, tick_inputs};
 use asmc_core::asmc::{Asmc, Config, Input, Posture};
 use asmc_core::hierarchy::DEFAULT_TOLERANCE;
 use asmc_core::{Chain, Hierarchy, RowMask};
@@ -48,6 +48,7 @@ fn config<const N: usize>(q0: SVector<f64, N>) -> Config<N> {
         u_plus: c.u_plus,
         weights: c.weights,
         gain_modes: c.gain_modes,
+        max_weights: c.max_weights,
         tracking: c.tracking,
         posture: Posture {
             kv: c.posture.kv,
@@ -64,7 +65,7 @@ fn config<const N: usize>(q0: SVector<f64, N>) -> Config<N> {
             enabled: false,
             ..c.approach
         },
-        safety: c.safety,
+        safety: bench_safety(),
     }
 }
 
@@ -154,9 +155,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 input
             })
             .collect();
-        let mut c = Config::sawyer();
-        c.approach.enabled = false;
-        let mut ctl = Asmc::new(sawyer()?, c)?;
+        let mut ctl = Asmc::new(sawyer()?, bench_config())?;
+        if !all_run(&set, |x| ctl.step(x).map(drop)) {
+            return Err("a refused tick".into());
+        }
         time(
             &format!("asmc/ASMC tick, {rows} active level-1 rows"),
             20_000,

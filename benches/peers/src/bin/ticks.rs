@@ -5,9 +5,11 @@
 
 use std::hint::black_box;
 
-use asmc_benches::{random_vectors, sawyer, tick_inputs, tick_problems};
-use asmc_core::admittance::{Admittance, AdmittanceConfig};
-use asmc_core::asmc::{Asmc, Config};
+use asmc_benches::{
+    bench_admittance, bench_config, random_vectors, sawyer, tick_inputs, tick_problems,
+};
+use asmc_core::admittance::Admittance;
+use asmc_core::asmc::Asmc;
 use asmc_core::hierarchy::DEFAULT_TOLERANCE;
 use asmc_core::{Hierarchy, RowMask};
 
@@ -16,8 +18,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let what = args.next().ok_or("usage: ticks WHAT N")?;
     let n: usize = args.next().ok_or("usage: ticks WHAT N")?.parse()?;
     let chain = sawyer()?;
-    let mut config = Config::sawyer();
-    config.approach.enabled = false;
+    let config = bench_config();
     match what.as_str() {
         "asmc-off" | "asmc-active" => {
             let set = tick_inputs(if what == "asmc-off" { 2.0 } else { 24.0 });
@@ -28,7 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         "cac" => {
             let set = tick_inputs(2.0);
-            let mut ctl = Admittance::new(chain, AdmittanceConfig::paper())?;
+            let mut ctl = Admittance::new(chain, bench_admittance())?;
             for i in 0..n {
                 black_box(ctl.step(black_box(&set[i % set.len()])).ok());
             }

@@ -6,15 +6,16 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use asmc_benches::{sawyer, tick_inputs};
-use asmc_core::asmc::{Asmc, Config};
+use asmc_benches::{all_run, bench_config, sawyer, tick_inputs};
+use asmc_core::asmc::Asmc;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let n: usize = std::env::args().nth(1).ok_or("usage: worst N")?.parse()?;
-    let mut config = Config::sawyer();
-    config.approach.enabled = false;
-    let mut ctl = Asmc::new(sawyer()?, config)?;
+    let mut ctl = Asmc::new(sawyer()?, bench_config())?;
     let set = [tick_inputs(2.0), tick_inputs(24.0)].concat();
+    if !all_run(&set, |x| ctl.step(x).map(drop)) {
+        return Err("a refused tick".into());
+    }
     let mut ns = vec![0u32; n];
     for (i, slot) in ns.iter_mut().enumerate() {
         let input = &set[i % set.len()];
