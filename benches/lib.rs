@@ -139,6 +139,9 @@ pub fn bench_admittance() -> AdmittanceConfig<7> {
 
 /// Whether `step` takes every input of `set` (a bench must time ticks that
 /// run, not refused ones).
-pub fn all_run<E>(set: &[Input<7>], mut step: impl FnMut(&Input<7>) -> Result<(), E>) -> bool {
+pub fn all_run<const N: usize, E>(
+    set: &[Input<N>],
+    mut step: impl FnMut(&Input<N>) -> Result<(), E>,
+) -> bool {
     set.iter().all(|input| step(input).is_ok())
 }

@@ -123,17 +123,23 @@ fn sized<const N: usize>() -> Result<(), Box<dyn std::error::Error>> {
     let inputs: Vec<Input<N>> = qs
         .iter()
         .zip(&qds)
-        .filter_map(|(q, qd)| {
+        .enumerate()
+        .filter_map(|(i, (q, qd))| {
             let p = chain.kinematics(q, qd).ok()?.pose_vector();
+            // A live sensor: the reading changes from tick to tick.
+            let fz = -14.0 + (i % 5) as f64;
             Some(Input::new(
                 *q,
                 *qd,
-                Vector6::new(2.0, 0.6, -14.0, 0.02, -0.01, 0.0),
+                Vector6::new(2.0, 0.6, fz, 0.02, -0.01, 0.0),
                 p,
             ))
         })
         .collect();
     let mut ctl = Asmc::new(chain, config(q0))?;
+    if !all_run(&inputs, |x| ctl.step(x).map(drop)) {
+        return Err(format!("a refused tick on {N} joints").into());
+    }
     time(&format!("asmc/ASMC tick, {N} joints"), 20_000, |i| {
         black_box(ctl.step(black_box(&inputs[i % inputs.len()])).ok());
     });
