@@ -200,7 +200,10 @@ def _linear_algebra(b: Bytes) -> None:
     a = np.array([[b.number(0.0, 2.0) for _ in range(cols)] for _ in range(rows)])
     p, rank = asmc.pseudo_inverse(a, b.number(1e-9, 1e-8))
     assert p.shape == (cols, rows) and 0 <= rank <= min(rows, cols)
-    tasks = [(b.array(7, 0.0, 1.0).reshape(1, -1) if b.byte() < 250 else a, b.array(1, 0.0, 1.0))]
+    row = b.array(7, 0.0, 1.0)  # any of array()'s variants, as a one-row task
+    if isinstance(row, np.ndarray) and row.ndim == 1:
+        row = row.reshape(1, -1)
+    tasks = [(row if b.byte() < 250 else a, b.array(1, 0.0, 1.0))]
     asmc.solve_hierarchy(tasks, 1e-9)
     asmc.with_jacobian_error(np.ones((6, 7)) * b.number(), b.number(0.0, 0.5))
 
