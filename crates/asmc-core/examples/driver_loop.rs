@@ -42,13 +42,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let period = Duration::from_secs_f64(ts);
     let realtime = std::env::args().any(|a| a == "--realtime");
     let mut next = Instant::now();
+    // The velocity command, a pure integrator of q̈c (§4.6.1): the previous
+    // command plus Ts q̈c, not the measured velocity plus Ts q̈c (a late
+    // joint state would carry its age into every command).
+    let mut qd_cmd = SVector::<f64, N>::zeros();
     for tick in 0..(6.0 / ts) as usize {
         let (q, qd) = robot.joint_state();
         let wrench = robot.tool_wrench();
         match ctl.step(&Input::new(q, qd, wrench, hold)) {
             Ok(out) => {
                 // The Sawyer takes velocity commands: integrate q̈c once.
-                let qd_cmd = qd + out.qdd * ts;
+                qd_cmd += out.qdd * ts;
                 robot.command_velocities(&qd_cmd);
                 if tick % 25 == 0 {
                     let phase = match out.diagnostics.phase {

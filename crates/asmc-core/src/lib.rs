@@ -85,3 +85,8 @@ pub use error::{ChainError, KinematicsError};
 pub use hierarchy::{Hierarchy, HierarchyError, RowMask};
 pub use kinematics::{Chain, Kinematics, Pose};
 pub use name::Name;
+
+/// The crate README's example, compiled as a doctest so that it cannot rot.
+#[cfg(all(doctest, feature = "std"))]
+#[doc = include_str!("../README.md")]
+struct ReadmeExample;

@@ -20,6 +20,15 @@ Example::
     print(result.metrics()["fz_error_rms"])
 """
 
+import sys
+
+if sys.version_info < (3, 11):  # noqa: UP036 (the wheel installs from 3.9, this package needs 3.11)
+    raise ImportError(
+        f"asmc.sim needs Python 3.11 or newer (this is {sys.version.split()[0]}); "
+        "the controllers, kinematics and recorder (`import asmc`) work from 3.9"
+    )
+
+
 from asmc.sim.events import EventError, Timeline
 from asmc.sim.metrics import Limits, Traces
 from asmc.sim.runner import Result, circle, run
