@@ -31,6 +31,7 @@ enum Command<const N: usize> {
     Tick(OwnedTick<N>),
     Scene(f64, Vec<SceneBox>),
     RawWrench(f64, Vector6<f64>),
+    Targets(f64, [f64; 3]),
     Log(f64, Level, String),
     FlushInterval(f64),
 }
@@ -126,6 +127,17 @@ impl<const N: usize> BackgroundRecorder<N> {
         self.send(Command::RawWrench(time, *w))
     }
 
+    /// Queue `/asmc/targets`, see [`Recorder::record_targets`].
+    pub fn record_targets(
+        &mut self,
+        time: f64,
+        fz_ref: f64,
+        fx_max: f64,
+        fy_max: f64,
+    ) -> Result<()> {
+        self.send(Command::Targets(time, [fz_ref, fx_max, fy_max]))
+    }
+
     /// Queue a `/log` message, see [`Recorder::log`].
     pub fn log(&mut self, time: f64, level: Level, message: &str) -> Result<()> {
         self.send(Command::Log(time, level, message.to_owned()))
@@ -191,6 +203,7 @@ fn write<const N: usize>(
             }
             Command::Scene(time, boxes) => recorder.record_scene(time, &boxes)?,
             Command::RawWrench(time, w) => recorder.record_raw_wrench(time, &w)?,
+            Command::Targets(time, [fz, fx, fy]) => recorder.record_targets(time, fz, fx, fy)?,
             Command::Log(time, level, message) => recorder.log(time, level, &message)?,
             Command::FlushInterval(s) => recorder.flush_interval(s),
         }

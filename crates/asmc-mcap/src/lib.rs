@@ -97,6 +97,7 @@ struct Channels {
     log: u16,
     tf: u16,
     scene: u16,
+    targets: u16,
     raw_wrench: u16,
 }
 
@@ -137,6 +138,9 @@ fn json_schema(props: &[(&str, Value)]) -> Vec<u8> {
         .to_string()
         .into_bytes()
 }
+
+/// The fields of `/asmc/targets`, N.
+const TARGETS: [&str; 5] = ["fz_ref", "fx_max", "fx_min", "fy_max", "fy_min"];
 
 fn numbers() -> Value {
     json!({"type": "array", "items": {"type": "number"}})
@@ -374,6 +378,12 @@ impl<W: Write + Seek> Recorder<W> {
                 "/ft_sensor/raw",
                 "asmc.Wrench",
                 json_schema(&wrench_props),
+            )?,
+            targets: channel(
+                &mut writer,
+                "/asmc/targets",
+                "asmc.Targets",
+                json_schema(&TARGETS.map(|k| (k, number()))),
             )?,
         };
         writer.write_metadata(&mcap::records::Metadata {
@@ -623,6 +633,28 @@ impl<W: Write + Seek> Recorder<W> {
             t,
             &json!({"fx": w[0], "fy": w[1], "fz": w[2], "tx": w[3], "ty": w[4], "tz": w[5]}),
         )?;
+        self.maybe_flush(t)
+    }
+
+    /// `/asmc/targets`: what the run holds the wrench to — `Fz,ref` and the
+    /// lateral limits `±Fx,max`, `±Fy,max` (N) — so that plots can draw
+    /// them beside the wrench (e.g. a few times a second).
+    pub fn record_targets(
+        &mut self,
+        time: f64,
+        fz_ref: f64,
+        fx_max: f64,
+        fy_max: f64,
+    ) -> Result<()> {
+        let t = nanos(time);
+        let mut m = String::with_capacity(96);
+        named(
+            &mut m,
+            &TARGETS,
+            &[fz_ref, fx_max, -fx_max, fy_max, -fy_max],
+        );
+        let targets = self.channels.targets;
+        self.write_str(targets, t, &m)?;
         self.maybe_flush(t)
     }
 

@@ -123,6 +123,15 @@ impl Recorder {
         self.open()?.record_scene(time, list).map_err(io)
     }
 
+    /// `/asmc/targets`: `Fz,ref` and the lateral limits (N) the run holds
+    /// the wrench to (also `fx_min = −fx_max`, `fy_min = −fy_max`), for
+    /// plots beside `/wrench`.
+    fn targets(&mut self, time: f64, fz_ref: f64, fx_max: f64, fy_max: f64) -> PyResult<()> {
+        self.open()?
+            .record_targets(time, fz_ref, fx_max, fy_max)
+            .map_err(io)
+    }
+
     /// `/ft_sensor/raw`: a raw wrench reading (6,).
     fn raw_wrench(&mut self, time: f64, wrench: &Bound<'_, PyAny>) -> PyResult<()> {
         let w = vector::<6>(wrench, "wrench")?;

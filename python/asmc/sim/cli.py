@@ -8,9 +8,11 @@
                         [--set KEY=VALUE ...] [--jobs N | --ray [ADDRESS]] [--out DIR]
                         [--record none|faulted|all] [--plot METRIC ...]
     asmc-sim reproduce [--jobs N | --ray [ADDRESS]] [--out DIR] [--docs DIR] [--no-studies]
+    asmc-sim layout [-o FILE]               # the Foxglove layout for these logs
 
-``run`` writes ``DIR/NAME.mcap`` (open it in Foxglove) and the metrics as
-``DIR/NAME.json`` beside it, and prints a summary. Exit status: 0 on a run
+``run`` writes ``DIR/NAME.mcap`` (open it in Foxglove), the metrics as
+``DIR/NAME.json`` and the Foxglove layout as ``DIR/NAME.layout.json``
+(:mod:`asmc.sim.layout`) beside it, and prints a summary. Exit status: 0 on a run
 without faults, 1 if the controller faulted (the arm was stopped), 2 on bad
 input (unknown scenario, key or value; the message names it).
 
@@ -67,6 +69,8 @@ def main(argv: list[str] | None = None) -> int:
     repro.add_argument("--no-studies", action="store_true", help="only the paper's scenarios (≈ 3 min on 2 cores)")
     repro.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a key in every run")
     repro.add_argument("--quiet", action="store_true", help="no progress bars")
+    lay = sub.add_parser("layout", help="write the Foxglove layout for the recorded runs")
+    lay.add_argument("-o", "--out", default="asmc.layout.json", help="the file (default: asmc.layout.json)")
     report = sub.add_parser("report", help="metrics of a recorded run")
     report.add_argument("mcap", help="a run's MCAP log")
     report.add_argument("--json", action="store_true", help="print the metrics as JSON")
@@ -92,6 +96,11 @@ def main(argv: list[str] | None = None) -> int:
             return _sweep(args)
         if args.command == "reproduce":
             return _reproduce(args)
+        if args.command == "layout":
+            from asmc.sim.layout import write
+
+            print(f"layout: {write(args.out)} (Foxglove: Layouts → Import from file)")
+            return 0
         return _report(args.mcap, args.json, args.plot_dir if args.plot else None, args.plot)
     except ScenarioError as e:
         print(f"asmc-sim: {e}", file=sys.stderr)

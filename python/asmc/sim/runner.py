@@ -22,6 +22,7 @@ import numpy as np
 import asmc
 from asmc.sim.faults import Sensor as FaultySensor
 from asmc.sim.faults import parse as parse_faults
+from asmc.sim.layout import write as write_layout
 from asmc.sim.loop import Loop
 from asmc.sim.metrics import ROWS, Limits, Traces, metrics
 from asmc.sim.scenario import Scenario
@@ -104,10 +105,12 @@ def run(
 ) -> Result:
     """Run `scenario` (a :class:`Scenario` or a name for
     :meth:`Scenario.load`). With `record`, the run goes to that MCAP file
-    (with `/tf`, `/scene`, events and faults on `/log`; with `record_raw`
-    also every physics step's raw sensor reading) and its metrics to the
-    same path with ``.json``. `progress(fraction)` is called about a hundred
-    times. A controller fault stops the run and is listed in `faults`."""
+    (with `/tf`, `/scene`, `/asmc/targets`, events and faults on `/log`;
+    with `record_raw` also every physics step's raw sensor reading), its
+    metrics to the same path with ``.json`` and the Foxglove layout
+    (:mod:`asmc.sim.layout`) with ``.layout.json``. `progress(fraction)` is
+    called about a hundred times. A controller fault stops the run and is
+    listed in `faults`."""
     s = scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
     cfg = s.controller_config()
     scene, timeline = s.build()
@@ -186,6 +189,7 @@ def run(
                     rec.log(t, "info", events.pop(0)[1])
                 if tick % SCENE_EVERY == 0:
                     rec.scene(t, _boxes(scene))
+                    rec.targets(t, limits.fz_ref, limits.fx_max, limits.fy_max)
             tr.wrench[tick] = w
             tr.pose[tick] = diag.pose
             tr.reference[tick] = p_ref
@@ -219,6 +223,7 @@ def run(
     if mcap_path is not None:
         result.metrics_path = mcap_path.with_suffix(".json")
         result.metrics_path.write_text(json.dumps(result.metrics(), indent=2) + "\n")
+        write_layout(mcap_path.with_suffix(".layout.json"))
     return result
 
 
