@@ -9,8 +9,10 @@ metrics (:mod:`asmc.sim.metrics`), sweeps over many runs
 :mod:`asmc.sim.plots`), the loop between controller and arm
 (:mod:`asmc.sim.loop`), one run's figures from its log
 (:mod:`asmc.sim.figures`, read by :mod:`asmc.sim.report`), the paper's
-claims (:mod:`asmc.sim.claims`, measured by :mod:`asmc.sim.reproduce`) and
-the ``asmc-sim`` command line (:mod:`asmc.sim.cli`).
+claims (:mod:`asmc.sim.claims`, measured by :mod:`asmc.sim.reproduce`),
+sensor faults (:mod:`asmc.sim.faults`), the Foxglove layout
+(:mod:`asmc.sim.layout`), videos of logs (:mod:`asmc.sim.render`) and the
+``asmc-sim`` command line (:mod:`asmc.sim.cli`).
 
 Example::
 
@@ -27,6 +29,14 @@ if sys.version_info < (3, 11):  # noqa: UP036 (the wheel installs from 3.9, this
         f"asmc.sim needs Python 3.11 or newer (this is {sys.version.split()[0]}); "
         "the controllers, kinematics and recorder (`import asmc`) work from 3.9"
     )
+
+import os
+
+# Offscreen rendering (asmc.sim.render) without a display: MuJoCo's EGL
+# backend, which renders on the CPU where there is no GPU. MuJoCo reads this
+# when it is first imported, so it is set here, before the scene imports it.
+if sys.platform.startswith("linux") and "MUJOCO_GL" not in os.environ and not os.environ.get("DISPLAY"):
+    os.environ["MUJOCO_GL"] = "egl"
 
 
 from asmc.sim.events import EventError, Timeline

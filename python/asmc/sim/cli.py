@@ -2,13 +2,14 @@
 
     asmc-sim list [sweeps]
     asmc-sim show NAME                      # the scenario as resolved (JSON)
-    asmc-sim run NAME [--out DIR] [--set KEY=VALUE ...] [--raw] [--no-record]
+    asmc-sim run NAME [--out DIR] [--set KEY=VALUE ...] [--raw] [--no-record] [--video]
     asmc-sim report RUN.mcap [--json] [--plot [--plot-dir DIR]]
     asmc-sim sweep NAME [--grid KEY=V1,V2 ...] [--random KEY=LO:HI --samples N] [--seeds N]
                         [--set KEY=VALUE ...] [--jobs N | --ray [ADDRESS]] [--out DIR]
                         [--record none|faulted|all] [--plot METRIC ...]
     asmc-sim reproduce [--jobs N | --ray [ADDRESS]] [--out DIR] [--docs DIR] [--no-studies]
     asmc-sim layout [-o FILE]               # the Foxglove layout for these logs
+    asmc-sim render RUN.mcap [-o RUN.mp4] [--fps 30] [--size 640x480] [--from T] [--to T]
 
 ``run`` writes ``DIR/NAME.mcap`` (open it in Foxglove), the metrics as
 ``DIR/NAME.json`` and the Foxglove layout as ``DIR/NAME.layout.json``
@@ -61,6 +62,8 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--raw", action="store_true", help="also record every physics step's raw sensor reading")
     run.add_argument("--no-record", action="store_true", help="do not write an MCAP log (metrics JSON still written)")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--video", action="store_true", help="also render the log to NAME.mp4 (asmc-sim render)")
+    _video_options(run)
     _sweep_parser(sub)
     repro = sub.add_parser("reproduce", help="the paper's claims: every scenario and study, figures, results page")
     _backend_options(repro)
@@ -69,6 +72,12 @@ def main(argv: list[str] | None = None) -> int:
     repro.add_argument("--no-studies", action="store_true", help="only the paper's scenarios (≈ 3 min on 2 cores)")
     repro.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a key in every run")
     repro.add_argument("--quiet", action="store_true", help="no progress bars")
+    ren = sub.add_parser("render", help="a video of a recorded run (H.264; needs the render extra)")
+    ren.add_argument("mcap", help="a run's MCAP log")
+    ren.add_argument("-o", "--out", default=None, help="the video (default: beside the log, .mp4)")
+    _video_options(ren)
+    ren.add_argument("--from", dest="start", type=float, default=None, metavar="T", help="start, s of log time")
+    ren.add_argument("--to", dest="end", type=float, default=None, metavar="T", help="end, s of log time")
     lay = sub.add_parser("layout", help="write the Foxglove layout for the recorded runs")
     lay.add_argument("-o", "--out", default="asmc.layout.json", help="the file (default: asmc.layout.json)")
     report = sub.add_parser("report", help="metrics of a recorded run")
@@ -96,6 +105,8 @@ def main(argv: list[str] | None = None) -> int:
             return _sweep(args)
         if args.command == "reproduce":
             return _reproduce(args)
+        if args.command == "render":
+            return _render(args.mcap, args.out, args.fps, args.size, args.start, args.end)
         if args.command == "layout":
             from asmc.sim.layout import write
 
@@ -105,6 +116,26 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as e:
         print(f"asmc-sim: {e}", file=sys.stderr)
         return 2
+
+
+def _video_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second of video (default 30)")
+    p.add_argument("--size", default="640x480", help="WIDTHxHEIGHT in pixels (default 640x480)")
+
+
+def _render(log: str, out: str | None, fps: float, size: str, start: float | None, end: float | None) -> int:
+    from asmc.sim.render import RenderError, parse_size, render
+
+    try:
+        done = render(log, out or Path(log).with_suffix(".mp4"), fps=fps, size=parse_size(size), start=start, end=end)
+    except RenderError as e:
+        print(f"asmc-sim: {e}", file=sys.stderr)
+        return 2
+    print(
+        f"video: {done['video']} ({done['frames']} frames, {done['duration']:.1f} s at {done['fps']:g} fps,"
+        f" {done['size'][0]}x{done['size'][1]}; rendered at {done['frames_per_second']:.0f} frames/s)"
+    )
+    return 0
 
 
 def _jsonable(config: Any) -> dict[str, Any]:
@@ -188,8 +219,15 @@ def _run(args: argparse.Namespace) -> int:
     title = f"{s.name} ({s.paper}, {s.controller}): {s.description}" if s.paper else s.name
     print(summary(m, title))
     if mcap is not None:
-        print(f"  log: {mcap}  (open in Foxglove)")
+        print(f"  log: {mcap}  (open in Foxglove with {mcap.with_suffix('.layout.json')})")
     print(f"  metrics: {metrics_path}")
+    if args.video:
+        if mcap is None:
+            print("asmc-sim: --video needs the log (not --no-record)", file=sys.stderr)
+            return 2
+        status = _render(str(mcap), None, args.fps, args.size, None, None)
+        if status:
+            return status
     return 1 if result.faults else 0
 
 
