@@ -13,7 +13,9 @@ pillow).
 **Headless.** On Linux without a display MuJoCo is pointed at EGL
 (``MUJOCO_GL=egl``, set by :mod:`asmc.sim` unless already set): that renders
 on the CPU through Mesa's software rasteriser where there is no GPU. With
-a display MuJoCo's default (GLFW) is kept.
+a display MuJoCo's default (GLFW) is kept. MuJoCo reads the variable when it
+is first imported: a program that imports ``mujoco`` before :mod:`asmc.sim`
+must set it itself.
 """
 
 from __future__ import annotations
@@ -156,7 +158,13 @@ def render(
     m.vis.global_.offheight = max(m.vis.global_.offheight, height)
     m.vis.headlight.ambient[:] = 0.35
     m.vis.headlight.diffuse[:] = 0.6
-    renderer = mujoco.Renderer(m, height, width)
+    try:
+        renderer = mujoco.Renderer(m, height, width)
+    except Exception as e:  # no OpenGL context: MuJoCo's backend was chosen before asmc.sim set it
+        raise RenderError(
+            f"no OpenGL context for offscreen rendering ({e}); without a display set MUJOCO_GL=egl"
+            " before anything imports mujoco"
+        ) from None
     camera = mujoco.MjvCamera()
     camera.type = mujoco.mjtCamera.mjCAMERA_FREE
     camera.distance, camera.azimuth, camera.elevation = 0.75, 135.0, -30.0
