@@ -29,7 +29,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from asmc.sim.report import ReportError
+from asmc.sim.report import ReportError, run_metadata
 from asmc.sim.scenario import Scenario
 
 #: Arrow length per newton of the measured force, m (15 N: 12 cm, out of the
@@ -65,7 +65,6 @@ def read(path: str | Path) -> Replay:
     if not p.is_file():
         raise ReportError(f"{p}: no such file")
     rows: dict[str, list[tuple[float, Any]]] = {"/joint_states": [], "/wrench": [], "/asmc/status": [], "/scene": []}
-    meta: dict[str, str] = {}
     targets = None
     try:
         with p.open("rb") as f:
@@ -76,10 +75,7 @@ def read(path: str | Path) -> Replay:
                     targets = targets or (data["fz_ref"], data["fx_max"], data["fy_max"])
                 else:
                     rows[channel.topic].append((message.log_time / 1e9, data))
-        with p.open("rb") as f:
-            for record in make_reader(f).iter_metadata():
-                if record.name == "run":
-                    meta = dict(record.metadata)
+        meta = run_metadata(p)
     except (McapError, json.JSONDecodeError, OSError) as e:
         raise ReportError(f"{p}: not a readable MCAP run log ({e})") from None
     n = min(len(rows["/joint_states"]), len(rows["/wrench"]), len(rows["/asmc/status"]))

@@ -48,10 +48,7 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
                 if channel.topic == "/wrench":
                     times.append(message.log_time / 1e9)
                 rows[channel.topic].append(data)
-        with p.open("rb") as f:
-            for record in make_reader(f).iter_metadata():
-                if record.name == "run":
-                    metadata = dict(record.metadata)
+        metadata = run_metadata(p)
     except (McapError, json.JSONDecodeError, OSError) as e:
         raise ReportError(f"{p}: not a readable MCAP run log ({e})") from None
     n = min(len(rows[t]) for t in _REQUIRED)
@@ -86,6 +83,18 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
         ),
     )
     return traces, limits, metadata
+
+
+def run_metadata(path: Path) -> dict[str, str]:
+    """The log's `run` metadata record (scenario, config, limits: what
+    :func:`asmc.sim.run` wrote), empty if it has none."""
+    from mcap.reader import make_reader
+
+    with path.open("rb") as f:
+        for record in make_reader(f).iter_metadata():
+            if record.name == "run":
+                return dict(record.metadata)
+    return {}
 
 
 def rpy_from_quaternion(x: float, y: float, z: float, w: float) -> tuple[float, float, float]:
