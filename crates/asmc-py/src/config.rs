@@ -220,8 +220,11 @@ fn gain_modes(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[GainMode; 5]> {
     Ok(out)
 }
 
-/// Configuration of [`Asmc`](crate::Asmc): the fields of the Rust
-/// `asmc_core::asmc::Config`, SI units.
+/// Configuration of ``Asmc``: every field of the Rust ``asmc_core::asmc::Config``
+/// by its dotted key (``config["tracking.kv"] = 4.0``), SI units, checked
+/// when set (a ``ValueError`` names the field). ``AsmcConfig.sawyer()`` is
+/// the default, ``AsmcConfig.paper()`` §6.1 as printed; ``to_dict()`` lists
+/// every key with its value.
 #[pyclass(module = "asmc._core")]
 #[derive(Clone)]
 pub struct AsmcConfig {
@@ -331,8 +334,10 @@ impl AsmcConfig {
     }
 }
 
-/// Configuration of [`Admittance`](crate::Admittance) (Rust
-/// `asmc_core::admittance::AdmittanceConfig`), SI units, torques in N·m.
+/// Configuration of ``Admittance`` (the Rust
+/// ``asmc_core::admittance::AdmittanceConfig``) by dotted key, SI units,
+/// torques in N·m, checked when set. ``AdmittanceConfig.paper()`` is §7.1;
+/// ``to_dict()`` lists every key with its value.
 #[pyclass(module = "asmc._core")]
 #[derive(Clone)]
 pub struct AdmittanceConfig {
