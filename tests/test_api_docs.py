@@ -12,6 +12,8 @@ import sys
 from html.parser import HTMLParser
 from pathlib import Path
 
+import pytest
+
 import asmc
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,7 +49,10 @@ class _Links(HTMLParser):
 
 def test_the_html_reference_builds_and_its_links_resolve(tmp_path):
     done = subprocess.run(
-        [sys.executable, str(ROOT / "scripts" / "docs"), str(tmp_path)], capture_output=True, text=True, check=False
+        [sys.executable, str(ROOT / "scripts" / "docs"), str(tmp_path), "--no-table"],
+        capture_output=True,
+        text=True,
+        check=False,
     )
     assert done.returncode == 0, done.stderr
     pages = sorted(tmp_path.rglob("*.html"))
@@ -65,3 +70,23 @@ def test_the_html_reference_builds_and_its_links_resolve(tmp_path):
                 broken.append(f"{page.name} → {href}")
     assert broken == []
     assert "AsmcConfig" in (tmp_path / "asmc.html").read_text()
+
+
+@pytest.mark.parametrize(
+    ("kind", "config"), [("asmc", asmc.AsmcConfig.sawyer()), ("admittance", asmc.AdmittanceConfig.paper())]
+)
+def test_every_config_key_is_described_and_the_table_is_current(kind, config):
+    """A key added to a config without a description fails here; so does a
+    description of a key that no longer exists, or a stale docs table."""
+    from asmc.config_keys import ADMITTANCE, ASMC, keys_of, markdown, table
+
+    described = ASMC if kind == "asmc" else ADMITTANCE
+    assert sorted(keys_of(config)) == sorted(described)
+    rows = table(kind)
+    assert all(r["unit"] and r["meaning"] for r in rows)
+    if kind == "asmc":
+        row = next(r for r in rows if r["key"] == "reaching_floor")
+        assert (row["sawyer"], row["paper"]) == (1.5, None)
+    assert (ROOT / "docs" / "config-keys.md").read_text() == markdown(), (
+        "run scripts/docs to refresh docs/config-keys.md"
+    )
