@@ -1,7 +1,10 @@
 """The wheel `scripts/test` built (`target/wheels/`): one abi3 wheel that
 installs, without a Rust toolchain, on every CPython from 3.9 found here
 (on PATH as `python3.X`, or under pyenv), each in a fresh virtual
-environment, and runs a controller tick there."""
+environment, and runs a controller tick there.
+
+`ASMC_WHEELS=DIR pytest tests/test_wheel.py` tests the wheel in DIR instead,
+e.g. the manylinux2014 one `scripts/wheel` builds into `target/dist`."""
 
 from __future__ import annotations
 
@@ -14,7 +17,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-WHEELS = sorted((ROOT / "target" / "wheels").glob("asmc-*.whl"))
+WHEELS = sorted(Path(os.environ.get("ASMC_WHEELS", ROOT / "target" / "wheels")).glob("asmc-*.whl"))
 
 TICK = """
 import sys, numpy as np, asmc
