@@ -143,23 +143,28 @@ def numpy_pinv(a: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     return (vt[keep].T / s[keep]) @ u[:, keep].T
 
 
-def test_pseudo_inverse_and_jacobian_error():
-    rng = np.random.default_rng(5)
-    for shape in [(5, 7), (6, 7), (7, 7), (7, 4), (1, 7)]:
+@pytest.mark.parametrize("n", [6, 7])
+def test_pseudo_inverse_and_jacobian_error(n):
+    rng = np.random.default_rng(5 + n)
+    for shape in [(5, n), (6, n), (n, n), (8, n), (n, 4), (1, n)]:
         a = rng.standard_normal(shape)
         p, rank = asmc.pseudo_inverse(a)
         assert rank == min(shape) and p.shape == shape[::-1]
         np.testing.assert_allclose(p, numpy_pinv(a), rtol=0, atol=1e-10)
-    low = rng.standard_normal((6, 2)) @ rng.standard_normal((2, 7))
+    low = rng.standard_normal((6, 2)) @ rng.standard_normal((2, n))
     p, rank = asmc.pseudo_inverse(low)
     assert rank == 2
     np.testing.assert_allclose(p, numpy_pinv(low), rtol=0, atol=1e-10)
-    with pytest.raises(ValueError, match=r"a: expected shape \(m, 7\)"):
-        asmc.pseudo_inverse(np.zeros((3, 3)))
-    jn = rng.standard_normal((6, 7))
-    s1 = np.array([-1, -1, -1, 1, 1, -1, -1])
+    for bad in [(3, 3), (9, n), (3, 5), (3, 8)]:
+        with pytest.raises(ValueError, match=r"a: expected shape \(m, n\) or \(n, m\) with n = 6 or 7 joints"):
+            asmc.pseudo_inverse(np.zeros(bad))
+    jn = rng.standard_normal((6, n))
+    s1 = np.array([-1, -1, -1, 1, 1, -1, -1])[:n]  # eq. (45)'s first row; 6 joints take its first 6 columns
     e = asmc.with_jacobian_error(jn, 0.04)
+    assert e.shape == (6, n)
     np.testing.assert_allclose(e[0], jn[0] + 0.04 * s1 * np.abs(jn[0]), rtol=0, atol=1e-15)
+    with pytest.raises(ValueError, match=r"jn: expected shape \(6, n\) with n = 6 or 7 joints, got 5"):
+        asmc.with_jacobian_error(np.zeros((6, 5)), 0.04)
 
 
 def test_import_works_without_mujoco():
@@ -169,24 +174,31 @@ def test_import_works_without_mujoco():
     assert out.stdout.strip() == "Chain"
 
 
-def test_solve_hierarchy_matches_a_literal_numpy_hierarchy():
-    rng = np.random.default_rng(9)
+@pytest.mark.parametrize("n", [6, 7])
+def test_solve_hierarchy_matches_a_literal_numpy_hierarchy(n):
+    rng = np.random.default_rng(9 + n)
     for _ in range(50):
-        a1 = rng.standard_normal((5, 7))
+        a1 = rng.standard_normal((5, n))
         active = [True, True, True, bool(rng.integers(2)), bool(rng.integers(2))]
-        a2 = rng.standard_normal((6, 2)) @ rng.standard_normal((2, 7)) + rng.standard_normal((6, 7)) * rng.integers(2)
-        b1, b2, b3 = rng.standard_normal(5), rng.standard_normal(6), rng.standard_normal(7)
-        qdd, ranks = asmc.solve_hierarchy([(a1, b1, active), (a2, b2), (np.eye(7), b3)])
+        a2 = rng.standard_normal((6, 2)) @ rng.standard_normal((2, n)) + rng.standard_normal((6, n)) * rng.integers(2)
+        b1, b2, b3 = rng.standard_normal(5), rng.standard_normal(6), rng.standard_normal(n)
+        qdd, ranks = asmc.solve_hierarchy([(a1, b1, active), (a2, b2), (np.eye(n), b3)])
         masked = a1 * np.array(active)[:, None]
-        expect, proj = np.zeros(7), np.eye(7)
-        for a, b in [(masked, b1 * np.array(active)), (a2, b2), (np.eye(7), b3)]:
+        expect, proj = np.zeros(n), np.eye(n)
+        for a, b in [(masked, b1 * np.array(active)), (a2, b2), (np.eye(n), b3)]:
             an = a @ proj
             p = numpy_pinv(an)
             expect = expect + p @ (b - a @ expect)
-            proj = proj @ (np.eye(7) - p @ an)
+            proj = proj @ (np.eye(n) - p @ an)
+        assert qdd.shape == (n,)
         np.testing.assert_allclose(qdd, expect, rtol=0, atol=1e-9 * max(1.0, np.linalg.norm(expect)))
         assert ranks[0] == sum(active)
-    with pytest.raises(ValueError, match=re.escape("tasks[1].A: expected shape (m, 7)")):
-        asmc.solve_hierarchy([(np.eye(7), np.zeros(7)), (np.zeros((3, 4)), np.zeros(3))])
-    with pytest.raises(ValueError, match=re.escape("tasks[0].b: expected a float64 array of shape (7,)")):
-        asmc.solve_hierarchy([(np.eye(7), np.zeros(6))])
+    with pytest.raises(ValueError, match=re.escape(f"tasks[1].A: expected shape (m, n), n = {n} joints")):
+        asmc.solve_hierarchy([(np.eye(n), np.zeros(n)), (np.zeros((3, 4)), np.zeros(3))])
+    other = 13 - n  # the other joint count: every task must have the first one's
+    with pytest.raises(ValueError, match=re.escape(f"tasks[1].A: expected shape (m, n), n = {n} joints")):
+        asmc.solve_hierarchy([(np.eye(n), np.zeros(n)), (np.zeros((3, other)), np.zeros(3))])
+    with pytest.raises(ValueError, match=re.escape("tasks[0].A: expected shape (m, n), n = 6 or 7 joints")):
+        asmc.solve_hierarchy([(np.zeros((3, 4)), np.zeros(3))])
+    with pytest.raises(ValueError, match=re.escape(f"tasks[0].b: expected a float64 array of shape ({n},)")):
+        asmc.solve_hierarchy([(np.eye(n), np.zeros(5))])

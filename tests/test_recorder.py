@@ -203,7 +203,7 @@ def test_scene_and_raw_sensor_topics(tmp_path):
         block = np.zeros((5, 6))
         block[:, 2] = -25.0 - np.arange(5)
         rec.raw_wrenches(0.02, 0.002, block)  # 5 more at 0.020 … 0.028 s
-        with pytest.raises(ValueError, match=r"wrenches: expected shape \(n, 6\)"):
+        with pytest.raises(ValueError, match=r"wrenches: expected shape \(k, 6\)"):
             rec.raw_wrenches(0.03, 0.002, np.zeros((3, 5)))
         with pytest.raises(ValueError, match="dt > 0"):
             rec.raw_wrenches(0.03, 0.0, block)

@@ -93,6 +93,25 @@ impl AdmittanceConfig<7> {
 }
 
 impl<const N: usize> AdmittanceConfig<N> {
+    /// The same parameters for an arm of `M` joints with home posture
+    /// `posture` (38), the only part that depends on the joint count; see
+    /// [`Config::with_posture`](crate::asmc::Config::with_posture).
+    pub fn with_posture<const M: usize>(self, posture: Posture<M>) -> AdmittanceConfig<M> {
+        AdmittanceConfig {
+            ts: self.ts,
+            fz_ref: self.fz_ref,
+            md: self.md,
+            cd: self.cd,
+            kd: self.kd,
+            ignore_lateral_forces: self.ignore_lateral_forces,
+            posture,
+            tolerance: self.tolerance,
+            jacobian_error: self.jacobian_error,
+            safety: self.safety,
+            lateral_limits: self.lateral_limits,
+        }
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
         let err = |field, expected, value| {

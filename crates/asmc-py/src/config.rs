@@ -4,14 +4,25 @@
 //! validated on every change (a `ValueError` names the bad field).
 
 use asmc_core::admittance::AdmittanceConfig as CoreAdmittanceConfig;
-use asmc_core::asmc::{Config as CoreConfig, NormalRows};
+use asmc_core::asmc::{Config as CoreConfig, NormalRows, Posture};
 use asmc_core::gains::GainMode;
 use nalgebra::SVector;
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::N;
+use crate::dof::{DOFS, by_dof, each};
+
+by_dof!(
+    /// An ASMC config for any supported joint count (that of `posture.q0`).
+    #[derive(Clone, Copy)]
+    pub enum AnyAsmcConfig = CoreConfig
+);
+by_dof!(
+    /// An admittance config for any supported joint count.
+    #[derive(Clone, Copy)]
+    pub enum AnyAdmittanceConfig = CoreAdmittanceConfig
+);
 
 fn float(v: &Bound<'_, PyAny>, key: &str) -> PyResult<f64> {
     v.extract::<f64>()
@@ -102,9 +113,9 @@ fn lookup<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Bound<'py, PyAny>>
     Ok(cur)
 }
 
-fn posture_dict<'py>(
+fn posture_dict<'py, const N: usize>(
     py: Python<'py>,
-    p: &asmc_core::asmc::Posture<N>,
+    p: &Posture<N>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("kv", p.kv)?;
@@ -128,9 +139,46 @@ fn safety_dict<'py>(py: Python<'py>, s: &asmc_core::asmc::Safety) -> PyResult<Bo
     Ok(d)
 }
 
-/// Sets a `posture.*` or `safety.*` key; `false` if `key` is neither.
-fn set_shared(
-    posture: &mut asmc_core::asmc::Posture<N>,
+/// A new home posture `q0` (one angle per joint, rad) with the gains of `p`.
+fn posture<const M: usize, const N: usize>(p: &Posture<N>, q0: &[f64]) -> Posture<M> {
+    Posture {
+        q0: SVector::from_column_slice(q0),
+        ..p.resized()
+    }
+}
+
+/// `posture.q0` from Python: one finite angle per joint, 6 or 7 of them.
+fn home(v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    let key = "posture.q0";
+    let q0: Vec<f64> = v.extract().map_err(|_| {
+        PyValueError::new_err(format!(
+            "{key}: expected a sequence of {DOFS} numbers (rad, one per joint)"
+        ))
+    })?;
+    if q0.len() != 6 && q0.len() != 7 {
+        return Err(PyValueError::new_err(format!(
+            "{key}: expected {DOFS} numbers (rad, one per joint), got {}",
+            q0.len()
+        )));
+    }
+    Ok(q0)
+}
+
+/// `c` with the home posture `q0`, for as many joints as `q0` has.
+macro_rules! with_home {
+    ($c:expr, $any:ident, $q0:expr) => {{
+        let q0: &[f64] = $q0;
+        each!($c, $any, c => if q0.len() == 6 {
+            $any::from(c.with_posture(posture::<6, N>(&c.posture, q0)))
+        } else {
+            $any::from(c.with_posture(posture::<7, N>(&c.posture, q0)))
+        })
+    }};
+}
+
+/// Sets a `posture.*` (but `q0`) or `safety.*` key; `false` if `key` is neither.
+fn set_shared<const N: usize>(
+    posture: &mut Posture<N>,
     safety: &mut asmc_core::asmc::Safety,
     key: &str,
     v: &Bound<'_, PyAny>,
@@ -138,7 +186,6 @@ fn set_shared(
     match key {
         "posture.kv" => posture.kv = float(v, key)?,
         "posture.kp" => posture.kp = float(v, key)?,
-        "posture.q0" => posture.q0 = SVector::from(floats::<N>(v, key)?),
         "safety.max_normal_force" => safety.max_normal_force = float(v, key)?,
         "safety.max_lateral_force" => safety.max_lateral_force = float(v, key)?,
         "safety.max_torque" => safety.max_torque = float(v, key)?,
@@ -221,69 +268,92 @@ fn gain_modes(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[GainMode; 5]> {
 }
 
 /// Configuration of ``Asmc``: every field of the Rust ``asmc_core::asmc::Config``
-/// by its dotted key (``config["tracking.kv"] = 4.0``), SI units, checked
-/// when set (a ``ValueError`` names the field). ``AsmcConfig.sawyer()`` is
-/// the default, ``AsmcConfig.paper()`` §6.1 as printed; ``to_dict()`` lists
-/// every key with its value.
+/// by its dotted key (``config["tracking.kv"] = 4.0``), SI units (m, rad,
+/// s, N, N·m), checked when set (a ``ValueError`` names the field).
+/// ``AsmcConfig.sawyer()`` is the default, ``AsmcConfig.paper()`` §6.1 as
+/// printed; ``to_dict()`` lists every key with its value, and
+/// ``asmc.config_keys.describe("asmc")`` gives each key's unit, meaning,
+/// equation and defaults (also in docs/config-keys.md). The presets hold
+/// the Sawyer's 7-joint home posture: for another arm set
+/// ``config["posture.q0"]`` to its home, one angle per joint (rad), which
+/// also sets the joint count ``dof`` the config is for.
 #[pyclass(module = "asmc._core")]
 #[derive(Clone)]
 pub struct AsmcConfig {
-    pub(crate) inner: CoreConfig<N>,
+    pub(crate) inner: AnyAsmcConfig,
+}
+
+fn asmc_dict<'py, const N: usize>(
+    py: Python<'py>,
+    c: &CoreConfig<N>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("ts", c.ts)?;
+    let t = PyDict::new(py);
+    t.set_item("fz_ref", c.targets.fz_ref)?;
+    t.set_item("fx_max", c.targets.fx_max)?;
+    t.set_item("fy_max", c.targets.fy_max)?;
+    t.set_item("k", c.targets.k.to_vec())?;
+    d.set_item("targets", t)?;
+    d.set_item("u_plus", c.u_plus)?;
+    d.set_item("weights", c.weights.to_vec())?;
+    d.set_item("max_weights", c.max_weights.to_vec())?;
+    let modes = PyList::empty(py);
+    for m in &c.gain_modes {
+        modes.append(gain_mode_dict(py, m)?)?;
+    }
+    d.set_item("gain_modes", modes)?;
+    let tr = PyDict::new(py);
+    tr.set_item("kv", c.tracking.kv)?;
+    tr.set_item("kp", c.tracking.kp)?;
+    tr.set_item("u_plus", c.tracking.u_plus)?;
+    tr.set_item(
+        "normal_rows",
+        match c.tracking.normal_rows {
+            NormalRows::ZeroError => "zero_error",
+            NormalRows::Masked => "masked",
+        },
+    )?;
+    tr.set_item("max_position_error", c.tracking.max_position_error)?;
+    tr.set_item("max_angle_error", c.tracking.max_angle_error)?;
+    d.set_item("tracking", tr)?;
+    d.set_item("posture", posture_dict(py, &c.posture)?)?;
+    d.set_item("tolerance", c.tolerance)?;
+    d.set_item("rate_filter_hz", c.rate_filter_hz)?;
+    d.set_item("jacobian_error", c.jacobian_error)?;
+    d.set_item("reaching_floor", c.reaching_floor)?;
+    d.set_item("reaching_stiffness", c.reaching_stiffness)?;
+    d.set_item("reaching_time", c.reaching_time)?;
+    let a = PyDict::new(py);
+    a.set_item("enabled", c.approach.enabled)?;
+    a.set_item("speed", c.approach.speed)?;
+    a.set_item("switch_force", c.approach.switch_force)?;
+    a.set_item("gain", c.approach.gain)?;
+    a.set_item("lost_force", c.approach.lost_force)?;
+    a.set_item("lost_ticks", c.approach.lost_ticks)?;
+    d.set_item("approach", a)?;
+    d.set_item("safety", safety_dict(py, &c.safety)?)?;
+    Ok(d)
 }
 
 impl AsmcConfig {
     fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let c = &self.inner;
-        let d = PyDict::new(py);
-        d.set_item("ts", c.ts)?;
-        let t = PyDict::new(py);
-        t.set_item("fz_ref", c.targets.fz_ref)?;
-        t.set_item("fx_max", c.targets.fx_max)?;
-        t.set_item("fy_max", c.targets.fy_max)?;
-        t.set_item("k", c.targets.k.to_vec())?;
-        d.set_item("targets", t)?;
-        d.set_item("u_plus", c.u_plus)?;
-        d.set_item("weights", c.weights.to_vec())?;
-        d.set_item("max_weights", c.max_weights.to_vec())?;
-        let modes = PyList::empty(py);
-        for m in &c.gain_modes {
-            modes.append(gain_mode_dict(py, m)?)?;
-        }
-        d.set_item("gain_modes", modes)?;
-        let tr = PyDict::new(py);
-        tr.set_item("kv", c.tracking.kv)?;
-        tr.set_item("kp", c.tracking.kp)?;
-        tr.set_item("u_plus", c.tracking.u_plus)?;
-        tr.set_item(
-            "normal_rows",
-            match c.tracking.normal_rows {
-                NormalRows::ZeroError => "zero_error",
-                NormalRows::Masked => "masked",
-            },
-        )?;
-        tr.set_item("max_position_error", c.tracking.max_position_error)?;
-        tr.set_item("max_angle_error", c.tracking.max_angle_error)?;
-        d.set_item("tracking", tr)?;
-        d.set_item("posture", posture_dict(py, &c.posture)?)?;
-        d.set_item("tolerance", c.tolerance)?;
-        d.set_item("rate_filter_hz", c.rate_filter_hz)?;
-        d.set_item("jacobian_error", c.jacobian_error)?;
-        d.set_item("reaching_floor", c.reaching_floor)?;
-        d.set_item("reaching_stiffness", c.reaching_stiffness)?;
-        d.set_item("reaching_time", c.reaching_time)?;
-        let a = PyDict::new(py);
-        a.set_item("enabled", c.approach.enabled)?;
-        a.set_item("speed", c.approach.speed)?;
-        a.set_item("switch_force", c.approach.switch_force)?;
-        a.set_item("gain", c.approach.gain)?;
-        a.set_item("lost_force", c.approach.lost_force)?;
-        a.set_item("lost_ticks", c.approach.lost_ticks)?;
-        d.set_item("approach", a)?;
-        d.set_item("safety", safety_dict(py, &c.safety)?)?;
-        Ok(d)
+        each!(&self.inner, AnyAsmcConfig, c => asmc_dict(py, c))
     }
 
-    fn set(c: &mut CoreConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn validate(c: &AnyAsmcConfig) -> PyResult<()> {
+        each!(c, AnyAsmcConfig, c => c.validate().map_err(|e| PyValueError::new_err(e.to_string())))
+    }
+
+    fn set_any(c: &mut AnyAsmcConfig, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        if key == "posture.q0" {
+            *c = with_home!(*c, AnyAsmcConfig, &home(v)?);
+            return Ok(());
+        }
+        each!(c, AnyAsmcConfig, c => Self::set(c, key, v))
+    }
+
+    fn set<const N: usize>(c: &mut CoreConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
         if set_shared(&mut c.posture, &mut c.safety, key, v)? {
             return Ok(());
         }
@@ -337,32 +407,57 @@ impl AsmcConfig {
 /// Configuration of ``Admittance`` (the Rust
 /// ``asmc_core::admittance::AdmittanceConfig``) by dotted key, SI units,
 /// torques in N·m, checked when set. ``AdmittanceConfig.paper()`` is §7.1;
-/// ``to_dict()`` lists every key with its value.
+/// ``to_dict()`` lists every key with its value and
+/// ``asmc.config_keys.describe("admittance")`` describes each. As for
+/// ``AsmcConfig``, ``config["posture.q0"]`` (rad, one per joint) sets the
+/// joint count ``dof``; the preset is the Sawyer's (7).
 #[pyclass(module = "asmc._core")]
 #[derive(Clone)]
 pub struct AdmittanceConfig {
-    pub(crate) inner: CoreAdmittanceConfig<N>,
+    pub(crate) inner: AnyAdmittanceConfig,
+}
+
+fn admittance_dict<'py, const N: usize>(
+    py: Python<'py>,
+    c: &CoreAdmittanceConfig<N>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("ts", c.ts)?;
+    d.set_item("fz_ref", c.fz_ref)?;
+    d.set_item("md", c.md.to_vec())?;
+    d.set_item("cd", c.cd.to_vec())?;
+    d.set_item("kd", c.kd.to_vec())?;
+    d.set_item("ignore_lateral_forces", c.ignore_lateral_forces)?;
+    d.set_item("posture", posture_dict(py, &c.posture)?)?;
+    d.set_item("tolerance", c.tolerance)?;
+    d.set_item("jacobian_error", c.jacobian_error)?;
+    d.set_item("safety", safety_dict(py, &c.safety)?)?;
+    d.set_item("lateral_limits", c.lateral_limits.to_vec())?;
+    Ok(d)
 }
 
 impl AdmittanceConfig {
     fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let c = &self.inner;
-        let d = PyDict::new(py);
-        d.set_item("ts", c.ts)?;
-        d.set_item("fz_ref", c.fz_ref)?;
-        d.set_item("md", c.md.to_vec())?;
-        d.set_item("cd", c.cd.to_vec())?;
-        d.set_item("kd", c.kd.to_vec())?;
-        d.set_item("ignore_lateral_forces", c.ignore_lateral_forces)?;
-        d.set_item("posture", posture_dict(py, &c.posture)?)?;
-        d.set_item("tolerance", c.tolerance)?;
-        d.set_item("jacobian_error", c.jacobian_error)?;
-        d.set_item("safety", safety_dict(py, &c.safety)?)?;
-        d.set_item("lateral_limits", c.lateral_limits.to_vec())?;
-        Ok(d)
+        each!(&self.inner, AnyAdmittanceConfig, c => admittance_dict(py, c))
     }
 
-    fn set(c: &mut CoreAdmittanceConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn validate(c: &AnyAdmittanceConfig) -> PyResult<()> {
+        each!(c, AnyAdmittanceConfig, c => c.validate().map_err(|e| PyValueError::new_err(e.to_string())))
+    }
+
+    fn set_any(c: &mut AnyAdmittanceConfig, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+        if key == "posture.q0" {
+            *c = with_home!(*c, AnyAdmittanceConfig, &home(v)?);
+            return Ok(());
+        }
+        each!(c, AnyAdmittanceConfig, c => Self::set(c, key, v))
+    }
+
+    fn set<const N: usize>(
+        c: &mut CoreAdmittanceConfig<N>,
+        key: &str,
+        v: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
         if set_shared(&mut c.posture, &mut c.safety, key, v)? {
             return Ok(());
         }
@@ -386,20 +481,22 @@ impl AdmittanceConfig {
 /// dict's entries), `to_dict`, `config[key]` and validated `config[key] = v`,
 /// plus the given constructors.
 macro_rules! config_methods {
-    ($name:ident, $core:ty, $defaults:expr, { $($extra:tt)* }) => {
+    ($name:ident, $defaults:expr, { $($extra:tt)* }) => {
         #[pymethods]
         impl $name {
             /// The defaults with the entries of a (nested) dict applied;
             /// unknown keys and bad values raise ValueError naming them.
             #[staticmethod]
             fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
-                let mut c: $core = $defaults;
+                let mut c = $defaults.into();
                 let mut items = Vec::new();
                 flatten("", d, &mut items)?;
+                // q0 first: it sets the joint count the other keys apply to.
+                items.sort_by_key(|(k, _)| k != "posture.q0");
                 for (k, v) in &items {
-                    Self::set(&mut c, k, v)?;
+                    Self::set_any(&mut c, k, v)?;
                 }
-                c.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+                Self::validate(&c)?;
                 Ok(Self { inner: c })
             }
 
@@ -417,10 +514,16 @@ macro_rules! config_methods {
             /// left unchanged if the new value is bad.
             fn __setitem__(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
                 let mut c = self.inner;
-                Self::set(&mut c, key, value)?;
-                c.validate().map_err(|e| PyValueError::new_err(e.to_string()))?;
+                Self::set_any(&mut c, key, value)?;
+                Self::validate(&c)?;
                 self.inner = c;
                 Ok(())
+            }
+
+            /// Joint count n the config is for: the length of ``posture.q0``.
+            #[getter]
+            fn dof(&self) -> usize {
+                self.inner.dof()
             }
 
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
@@ -432,13 +535,13 @@ macro_rules! config_methods {
     };
 }
 
-config_methods!(AsmcConfig, CoreConfig<N>, CoreConfig::sawyer(), {
+config_methods!(AsmcConfig, CoreConfig::sawyer(), {
     /// §6.1 as printed (orientation weights 16: unstable in simulation;
     /// the paper's inequality law, no reaching floor).
     #[staticmethod]
     fn paper() -> Self {
         Self {
-            inner: CoreConfig::paper(),
+            inner: CoreConfig::paper().into(),
         }
     }
 
@@ -451,22 +554,17 @@ config_methods!(AsmcConfig, CoreConfig<N>, CoreConfig::sawyer(), {
     #[staticmethod]
     fn sawyer() -> Self {
         Self {
-            inner: CoreConfig::sawyer(),
+            inner: CoreConfig::sawyer().into(),
         }
     }
 });
 
-config_methods!(
-    AdmittanceConfig,
-    CoreAdmittanceConfig<N>,
-    CoreAdmittanceConfig::paper(),
-    {
-        /// §7.1.
-        #[staticmethod]
-        fn paper() -> Self {
-            Self {
-                inner: CoreAdmittanceConfig::paper(),
-            }
+config_methods!(AdmittanceConfig, CoreAdmittanceConfig::paper(), {
+    /// §7.1.
+    #[staticmethod]
+    fn paper() -> Self {
+        Self {
+            inner: CoreAdmittanceConfig::paper().into(),
         }
     }
-);
+});

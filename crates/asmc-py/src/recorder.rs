@@ -6,8 +6,78 @@ use asmc_mcap::{BackgroundRecorder, Level, SceneBox, Tick};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
+use crate::AsmcError;
 use crate::arrays::vector;
-use crate::{AsmcError, Chain, Diagnostics, N};
+use crate::chain::{AnyChain, Chain};
+use crate::controller::{AnyDiagnostics, Diagnostics};
+use crate::dof::{DOFS, by_dof, each};
+
+by_dof!(
+    /// A recorder of ticks of any supported joint count.
+    enum AnyRecorder = BackgroundRecorder
+);
+
+/// The calls that do not depend on the joint count.
+impl AnyRecorder {
+    fn create(
+        dof: usize,
+        path: &str,
+        metadata: &BTreeMap<String, String>,
+        chain: Option<&AnyChain>,
+    ) -> PyResult<Self> {
+        let bad = || PyValueError::new_err(format!("dof: {DOFS} joints, not {dof}"));
+        let r = match (dof, chain) {
+            (6, Some(AnyChain::J6(c))) => {
+                BackgroundRecorder::create(path, metadata, Some(c.clone()), QUEUE).map(Self::from)
+            }
+            (7, Some(AnyChain::J7(c))) => {
+                BackgroundRecorder::create(path, metadata, Some(c.clone()), QUEUE).map(Self::from)
+            }
+            (6, None) => {
+                BackgroundRecorder::<6>::create(path, metadata, None, QUEUE).map(Self::from)
+            }
+            (7, None) => {
+                BackgroundRecorder::<7>::create(path, metadata, None, QUEUE).map(Self::from)
+            }
+            (_, Some(c)) => {
+                return Err(PyValueError::new_err(format!(
+                    "dof: {dof} joints, but the chain has {}",
+                    c.dof()
+                )));
+            }
+            _ => return Err(bad()),
+        };
+        r.map_err(io)
+    }
+    fn record_scene(&mut self, time: f64, boxes: Vec<SceneBox>) -> asmc_mcap::Result<()> {
+        each!(self, AnyRecorder, r => r.record_scene(time, boxes))
+    }
+    fn record_targets(
+        &mut self,
+        time: f64,
+        fz_ref: f64,
+        fx_max: f64,
+        fy_max: f64,
+    ) -> asmc_mcap::Result<()> {
+        each!(self, AnyRecorder, r => r.record_targets(time, fz_ref, fx_max, fy_max))
+    }
+    fn record_raw_wrench(
+        &mut self,
+        time: f64,
+        w: &nalgebra::Vector6<f64>,
+    ) -> asmc_mcap::Result<()> {
+        each!(self, AnyRecorder, r => r.record_raw_wrench(time, w))
+    }
+    fn log(&mut self, time: f64, level: Level, message: &str) -> asmc_mcap::Result<()> {
+        each!(self, AnyRecorder, r => r.log(time, level, message))
+    }
+    fn flush_interval(&mut self, seconds: f64) -> asmc_mcap::Result<()> {
+        each!(self, AnyRecorder, r => r.flush_interval(seconds))
+    }
+    fn finish(self) -> asmc_mcap::Result<()> {
+        each!(self, AnyRecorder, r => r.finish())
+    }
+}
 
 fn io(e: asmc_mcap::McapError) -> PyErr {
     PyOSError::new_err(e.to_string())
@@ -29,7 +99,7 @@ type PyBox<'py> = (
 /// copies its data into a queue. Use as a context manager.
 #[pyclass(module = "asmc._core")]
 pub struct Recorder {
-    inner: Option<BackgroundRecorder<N>>,
+    inner: Option<AnyRecorder>,
 }
 
 /// Batches (of `asmc_mcap::BackgroundRecorder` size) the writer may fall
@@ -37,7 +107,7 @@ pub struct Recorder {
 const QUEUE: usize = 16;
 
 impl Recorder {
-    fn open(&mut self) -> PyResult<&mut BackgroundRecorder<N>> {
+    fn open(&mut self) -> PyResult<&mut AnyRecorder> {
         self.inner
             .as_mut()
             .ok_or_else(|| AsmcError::new_err("the recorder is closed"))
@@ -46,26 +116,39 @@ impl Recorder {
 
 #[pymethods]
 impl Recorder {
-    /// A new file at `path`; `metadata` (str → str) goes into the `run`
-    /// metadata record; with a `chain`, every tick also records `/tf`.
+    /// A new file at ``path``; ``metadata`` (str → str) goes into the
+    /// ``run`` metadata record; with a ``chain``, every tick also records
+    /// ``/tf``. The ticks recorded have ``dof`` joints: the chain's, else 7
+    /// (the Sawyer's).
     #[new]
-    #[pyo3(signature = (path, metadata = None, chain = None))]
+    #[pyo3(signature = (path, metadata = None, chain = None, dof = None))]
     fn new(
         path: &str,
         metadata: Option<BTreeMap<String, String>>,
         chain: Option<&Chain>,
+        dof: Option<usize>,
     ) -> PyResult<Self> {
-        let inner = BackgroundRecorder::create(
-            path,
-            &metadata.unwrap_or_default(),
-            chain.map(|c| c.inner.clone()),
-            QUEUE,
-        )
-        .map_err(io)?;
+        let chain = chain.map(|c| &c.inner);
+        let dof = dof.or(chain.map(AnyChain::dof)).unwrap_or(7);
+        let inner = AnyRecorder::create(dof, path, &metadata.unwrap_or_default(), chain)?;
         Ok(Self { inner: Some(inner) })
     }
 
-    /// Record one tick at `time` (s of robot or simulation time).
+    /// Joint count n of the ticks it records.
+    #[getter]
+    fn dof(&self) -> PyResult<usize> {
+        self.inner
+            .as_ref()
+            .map(AnyRecorder::dof)
+            .ok_or_else(|| AsmcError::new_err("the recorder is closed"))
+    }
+
+    /// Record one tick at ``time`` (s of robot or simulation time, ≥ 0):
+    /// joint positions ``q`` (rad), velocities ``qd`` (rad/s), the commanded
+    /// acceleration ``qdd`` (rad/s²) and velocity ``qd_command`` (rad/s),
+    /// each (n,); the ``wrench`` (6,) the controller read and its
+    /// ``reference`` pose (6,), as for ``Asmc.step``; and that tick's
+    /// ``diagnostics``.
     #[allow(clippy::too_many_arguments)] // the Python signature
     fn record(
         &mut self,
@@ -83,31 +166,46 @@ impl Recorder {
                 "time: must be finite and >= 0, not {time}"
             )));
         }
-        let (q, qd, qdd, qd_command) = (
-            vector::<N>(q, "q")?,
-            vector::<N>(qd, "qd")?,
-            vector::<N>(qdd, "qdd")?,
-            vector::<N>(qd_command, "qd_command")?,
-        );
         let (wrench, reference) = (
             vector::<6>(wrench, "wrench")?,
             vector::<6>(reference, "reference")?,
         );
-        let tick = Tick {
-            time,
-            q: &q,
-            qd: &qd,
-            qdd: &qdd,
-            qd_command: &qd_command,
-            wrench: &wrench,
-            reference: &reference,
-            diagnostics: &diagnostics.inner,
-        };
-        self.open()?.record(&tick).map_err(io)
+        let rec = self.open()?;
+        let dof = rec.dof();
+        macro_rules! record {
+            ($rec:expr, $diagnostics:expr) => {{
+                let (q, qd, qdd, qd_command) = (
+                    vector(q, "q")?,
+                    vector(qd, "qd")?,
+                    vector(qdd, "qdd")?,
+                    vector(qd_command, "qd_command")?,
+                );
+                let tick = Tick {
+                    time,
+                    q: &q,
+                    qd: &qd,
+                    qdd: &qdd,
+                    qd_command: &qd_command,
+                    wrench: &wrench,
+                    reference: &reference,
+                    diagnostics: $diagnostics,
+                };
+                $rec.record(&tick).map_err(io)
+            }};
+        }
+        match (rec, &diagnostics.inner) {
+            (AnyRecorder::J6(r), AnyDiagnostics::J6(d)) => record!(r, d),
+            (AnyRecorder::J7(r), AnyDiagnostics::J7(d)) => record!(r, d),
+            (_, d) => Err(PyValueError::new_err(format!(
+                "diagnostics: of a {}-joint controller, but the recorder records {dof} joints",
+                d.dof()
+            ))),
+        }
     }
 
-    /// `/scene`: boxes as `(id, position (3,), rotation (3, 3), size (3,),
-    /// rgba (4 floats))` in the base frame.
+    /// ``/scene`` at ``time`` (s): boxes as ``(id, position (3,) m,
+    /// rotation (3, 3), size (3,) m (full edge lengths), rgba (4 floats in
+    /// 0–1))`` in the base frame.
     fn scene(&mut self, time: f64, boxes: Vec<PyBox<'_>>) -> PyResult<()> {
         let mut list = Vec::with_capacity(boxes.len());
         for (id, position, rotation, size, color) in &boxes {
@@ -123,23 +221,25 @@ impl Recorder {
         self.open()?.record_scene(time, list).map_err(io)
     }
 
-    /// `/asmc/targets`: `Fz,ref` and the lateral limits (N) the run holds
-    /// the wrench to (also `fx_min = −fx_max`, `fy_min = −fy_max`), for
-    /// plots beside `/wrench`.
+    /// ``/asmc/targets`` at ``time`` (s): ``Fz,ref`` and the lateral limits
+    /// (N) the run holds the wrench to (also ``fx_min = −fx_max``,
+    /// ``fy_min = −fy_max``), for plots beside ``/wrench``.
     fn targets(&mut self, time: f64, fz_ref: f64, fx_max: f64, fy_max: f64) -> PyResult<()> {
         self.open()?
             .record_targets(time, fz_ref, fx_max, fy_max)
             .map_err(io)
     }
 
-    /// `/ft_sensor/raw`: a raw wrench reading (6,).
+    /// ``/ft_sensor/raw`` at ``time`` (s): a raw wrench reading (6,), N and
+    /// N·m, in the sensor's convention.
     fn raw_wrench(&mut self, time: f64, wrench: &Bound<'_, PyAny>) -> PyResult<()> {
         let w = vector::<6>(wrench, "wrench")?;
         self.open()?.record_raw_wrench(time, &w).map_err(io)
     }
 
-    /// `/ft_sensor/raw` for several readings at once: row `i` of `wrenches`
-    /// (n × 6) at `time + i dt`, e.g. every physics step of one tick.
+    /// ``/ft_sensor/raw`` for several readings at once: row ``i`` of
+    /// ``wrenches`` (k, 6) at ``time + i dt`` (s), e.g. every physics step
+    /// of one tick.
     fn raw_wrenches(&mut self, time: f64, dt: f64, wrenches: &Bound<'_, PyAny>) -> PyResult<()> {
         if !(time.is_finite() && dt.is_finite() && dt > 0.0) {
             return Err(PyValueError::new_err(format!(
@@ -149,7 +249,7 @@ impl Recorder {
         let (rows, cols, data) = crate::arrays::matrix_any(wrenches, "wrenches")?;
         if cols != 6 {
             return Err(PyValueError::new_err(format!(
-                "wrenches: expected shape (n, 6), got ({rows}, {cols})"
+                "wrenches: expected shape (k, 6), got ({rows}, {cols})"
             )));
         }
         let rec = self.open()?;
@@ -160,7 +260,8 @@ impl Recorder {
         Ok(())
     }
 
-    /// A `/log` message; `level` is "debug", "info", "warning" or "error".
+    /// A ``/log`` message at ``time`` (s); ``level`` is "debug", "info",
+    /// "warning" or "error".
     fn log(&mut self, time: f64, level: &str, message: &str) -> PyResult<()> {
         let level = match level {
             "debug" => Level::Debug,
@@ -176,7 +277,8 @@ impl Recorder {
         self.open()?.log(time, level, message).map_err(io)
     }
 
-    /// Close a chunk at least every `seconds` of log time (default 1).
+    /// Close a chunk at least every ``seconds`` of log time (default 1 s):
+    /// what a killed run can lose.
     fn set_flush_interval(&mut self, seconds: f64) -> PyResult<()> {
         if !(seconds.is_finite() && seconds > 0.0) {
             return Err(PyValueError::new_err(format!(

@@ -144,7 +144,7 @@ class Loop:
     def __init__(self, scene: Scene, steps: int, wrench: np.ndarray):
         c, dt = scene.config, scene.config.timestep
         self.scene = scene
-        self.commands = CommandQueue(to_steps(c.command_latency, dt), steps)
+        self.commands = CommandQueue(to_steps(c.command_latency, dt), steps, scene.dof)
         hold = to_steps(1.0 / c.state_rate_hz, dt) if c.state_rate_hz > 0 else 1
         self.joints = Delay(to_steps(c.state_latency, dt), max(hold, 1))
         self.wrenches = Delay(to_steps(c.sensor_latency, dt))
@@ -155,7 +155,7 @@ class Loop:
         if self.filtered is not None:
             self.wrenches.push(wrench[None])
         self.integrated = c.velocity_command == "integrated"
-        self._command = np.zeros(7)  # what the servos held while the scene settled
+        self._command = np.zeros(scene.dof)  # what the servos held while the scene settled
 
     def velocity_command(self, qd: np.ndarray, qdd: np.ndarray, ts: float) -> np.ndarray:
         """The joint velocity command for the controller's `qdd` (§4.6.1:
@@ -173,7 +173,8 @@ class Loop:
         if self.state_rows is None:
             return self.scene.q, self.scene.qd
         row = self.joints.read()
-        return row[:7].copy(), row[7:].copy()
+        n = self.scene.dof
+        return row[:n].copy(), row[n:].copy()
 
     def advance(
         self,

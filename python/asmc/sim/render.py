@@ -181,7 +181,7 @@ def render(
     try:
         for i, t in enumerate(times):
             k = min(int(np.searchsorted(rp.t, t, side="right")) - 1, len(rp.t) - 1)
-            d.qpos[:7] = rp.q[max(k, 0)]
+            d.qpos[: scene.dof] = rp.q[max(k, 0)]
             mujoco.mj_kinematics(m, d)
             _place(d, geoms, rp, t)
             camera.lookat[:] = d.site_xpos[tip]

@@ -117,7 +117,7 @@ def run(
     sensor = ForceTorqueSensor(
         scene, cutoff_hz=s.sensor["cutoff_hz"], noise=s.sensor["noise"], bias=s.sensor["bias"], seed=s.seed
     )
-    chain = asmc.Chain.from_urdf(scene.config.urdf, "right_arm_base_link", "tool_tip")
+    chain = asmc.Chain.from_urdf(str(scene.config.urdf), scene.arm.base, scene.arm.tip)
     ctl = asmc.Asmc(chain, cfg) if isinstance(cfg, asmc.AsmcConfig) else asmc.Admittance(chain, cfg)
     ts = float(cfg["ts"])
     steps = round(ts / scene.config.timestep)  # a whole number: Scenario.validate checks it
@@ -129,7 +129,7 @@ def run(
     # Settle: the contact finds its rest with the servos holding home.
     scene.set_plate_stiffness(*(float(k) for k in timeline.stiffness(0.0)))
     settle_rows = timeline.controls(-SETTLE_STEPS * scene.config.timestep, SETTLE_STEPS)
-    scene.advance(np.zeros(7), settle_rows, np.empty((SETTLE_STEPS, scene.model.nsensordata)))
+    scene.advance(np.zeros(scene.dof), settle_rows, np.empty((SETTLE_STEPS, scene.model.nsensordata)))
     w = sensor.update()
     first_truth = sensor.raw()
     p0 = chain.kinematics(scene.q).pose_vector
@@ -145,7 +145,7 @@ def run(
         sigma=np.zeros((ticks, len(ROWS))),
         phi=(phis := np.zeros((ticks, len(ROWS)))),
         active=np.zeros((ticks, len(ROWS)), dtype=bool),
-        command=(commands := np.zeros((ticks, 7))),
+        command=(commands := np.zeros((ticks, scene.dof))),
         true_wrench=(truth := np.zeros((ticks, 6))),
         contact=(contact := np.zeros(ticks, dtype=bool)),
     )

@@ -8,6 +8,7 @@ Keys (all optional but `controller`; units SI)::
     paper = "6.5"                # the paper's section it reproduces
     extends = "other"            # start from scenario `other` (beside it, or shipped)
     controller = "asmc"          # "asmc" or "cac"
+    robot = "sawyer"             # the arm (asmc.sim.arms): sawyer, panda, ur5e, gen3
     duration = 30.0              # s
     settle = 1.0                 # s left out of the force and tracking metrics
     seed = 0                     # sensor noise
@@ -65,6 +66,7 @@ from pathlib import Path
 from typing import Any
 
 import asmc
+from asmc.sim import arms
 from asmc.sim.events import EventError, Timeline
 from asmc.sim.faults import FaultError
 from asmc.sim.faults import parse as parse_faults
@@ -79,6 +81,7 @@ _TOP = {
     "paper",
     "extends",
     "controller",
+    "robot",
     "duration",
     "settle",
     "seed",
@@ -99,7 +102,10 @@ _SCENE_CHOICES = {"tilt_compliance": ("contact", "plate"), "velocity_command": (
 _KEY_PART = re.compile(r"(?:^([A-Za-z_]\w*)|\.([A-Za-z_]\w*)|\[(\d+(?:, ?\d+)*)\])")
 #: A key's parts: names, list indices, and last of all a set of indices.
 KeyPart = str | int | tuple[int, ...]
-_SCENE_FIELDS = {f.name: f for f in dataclasses.fields(SceneConfig) if f.name not in ("obstacles", "urdf")}
+_SCENE_FIELDS = {f.name: f for f in dataclasses.fields(SceneConfig) if f.name not in ("obstacles", "urdf", "robot")}
+#: Scene fields that default to the arm's (lists of one value per joint, or
+#: a pair), with their lengths (`None`: one per joint).
+_ARM_FIELDS: dict[str, int | None] = {"home": None, "servo_kp": None, "plate_offset": 2}
 
 
 _LATENCIES = ("command_latency", "state_latency", "sensor_latency")
@@ -115,6 +121,8 @@ class Scenario:
 
     name: str
     controller: str = "asmc"
+    #: The arm (:func:`asmc.sim.arms.names`).
+    robot: str = arms.DEFAULT
     description: str = ""
     paper: str = ""
     duration: float = 10.0
@@ -148,6 +156,7 @@ class Scenario:
             raise ScenarioError(f"{name}: unknown key `{unknown[0]}` (known: {', '.join(sorted(_TOP))})")
         s = cls(name=name)
         s.controller = _choice(data, "controller", ("asmc", "cac"), s.controller)
+        s.robot = _choice(data, "robot", tuple(arms.names()), s.robot)
         s.description = _text(data, "description")
         s.paper = _text(data, "paper")
         s.duration = _number(data, "duration", s.duration, positive=True)
@@ -220,6 +229,9 @@ class Scenario:
             )
         kind = asmc.AsmcConfig if self.controller == "asmc" else asmc.AdmittanceConfig
         cfg = getattr(kind, preset)()
+        # Level 3's home is the arm's (which also sets the joint count);
+        # the config's own `posture.q0`, if any, comes below.
+        cfg["posture.q0"] = list(self.scene_config().home or ())
         for key, value in self.config.items():
             if key == "preset":
                 continue
@@ -242,7 +254,10 @@ class Scenario:
             if f is None:
                 raise ScenarioError(f"scene.{key}: unknown key (known: {', '.join(sorted(_SCENE_FIELDS))})")
             default: Any = f.default
-            if isinstance(default, tuple):
+            if key in _ARM_FIELDS:
+                length = _ARM_FIELDS[key] or arms.load(self.robot).dof
+                values[key] = tuple(_vector(self.scene, key, length, where="scene."))
+            elif isinstance(default, tuple):
                 values[key] = tuple(_vector(self.scene, key, len(default), where="scene."))
             elif isinstance(default, str):
                 values[key] = _choice(self.scene, key, _SCENE_CHOICES[key], default, where="scene.")
@@ -266,7 +281,11 @@ class Scenario:
         if rate > 1.0 / dt + 1e-9:
             raise ScenarioError(f"scene.state_rate_hz: {rate} Hz is faster than the physics ({1.0 / dt:g} Hz)")
         values["obstacles"] = tuple(tuple(float(v) for v in o["size"]) for o in self.obstacle)
-        return SceneConfig(**values)
+        values["robot"] = self.robot
+        try:
+            return SceneConfig(**values)
+        except ValueError as e:  # a home outside the arm's reach of a list, …
+            raise ScenarioError(str(e)) from None
 
     def build(self) -> tuple[Scene, Timeline]:
         """The scene and its events."""
@@ -409,7 +428,11 @@ def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
     name = parts[1]
     if not isinstance(name, str) or len(parts) != 3 or isinstance(parts[2], str):
         raise ScenarioError(f"--set {key}: expected {head}.NAME or {head}.NAME[i]")
-    defaults = _SENSOR if head == "sensor" else {k: f.default for k, f in _SCENE_FIELDS.items()}
+    if head == "sensor":
+        defaults = _SENSOR
+    else:  # the arm's values for the fields that default to them
+        arm = SceneConfig(robot=data.get("robot", arms.DEFAULT))
+        defaults = {k: f.default for k, f in _SCENE_FIELDS.items()} | {k: getattr(arm, k) for k in _ARM_FIELDS}
     if name not in table and name not in defaults:
         raise ScenarioError(f"--set {key}: unknown key `{head}.{name}` (known: {', '.join(sorted(defaults))})")
     current = table.get(name, defaults.get(name))

@@ -1,7 +1,8 @@
-"""The scene: the Sawyer from ``urdf/sawyer.urdf``, integrated-velocity joint
-servos, gravity compensation, a wrist force/torque sensor on the tool body,
-a plate on springs (normal slide and two tilt hinges) under a mocap base,
-and obstacle plates on mocap bodies.
+"""The scene: an arm (:mod:`asmc.sim.arms`: the Sawyer of
+``urdf/sawyer.urdf`` by default, or the Panda, the UR5e, the Gen3) with
+integrated-velocity joint servos, gravity compensation, a wrist force/torque
+sensor on the tool body, a plate on springs (normal slide and two tilt
+hinges) under a mocap base, and obstacle plates on mocap bodies.
 
 The sensor reading is what the flange exerts on the tool (MuJoCo's ``force``
 and ``torque`` sensors on a site of the separate tool body), which includes
@@ -25,13 +26,13 @@ import mujoco
 import numpy as np
 from mujoco import rollout
 
+from asmc.sim import arms
 from asmc.sim.loop import SAWYER
 
 #: The project's ``urdf/sawyer.urdf``, shipped in the package (``asmc/data``
 #: links to it in the repository).
 DEFAULT_URDF = Path(__file__).resolve().parents[1] / "data" / "sawyer.urdf"
-JOINTS = tuple(f"right_j{i}" for i in range(7))
-#: The paper's home posture q0 (rad).
+#: The paper's home posture q0 of the Sawyer (rad).
 HOME = np.array([0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382])
 #: The paper's obstacle plates (polycarbonate, §6.1), m.
 OBSTACLE_SIZES = ((0.23, 0.30, 0.01), (0.16, 0.30, 0.01))
@@ -49,20 +50,26 @@ _PLATE_BIT, _OBSTACLE_BIT = 1, 2
 
 @dataclass(frozen=True)
 class SceneConfig:
-    """Parameters of the scene (SI units)."""
+    """Parameters of the scene (SI units). ``home``, ``servo_kp``,
+    ``plate_offset`` and ``urdf`` left at None are the arm's
+    (:mod:`asmc.sim.arms`)."""
 
+    #: The arm (:func:`asmc.sim.arms.names`).
+    robot: str = arms.DEFAULT
     #: Physics step, s.
     timestep: float = 0.002
     #: Joint armature, kg·m² (the MuJoCo Menagerie's value).
     armature: float = 1.0
-    #: Position gains of the integrated-velocity servos, N·m/rad. 64 × the
-    #: Menagerie's position gains: a joint then follows a velocity step to
-    #: 90 % in 20–24 ms (overshoot ≤ 17 %, at the wrist), as the paper's
-    #: fast joint servos assume; with the Menagerie's gains it took ~200 ms,
-    #: which broke every controller in the prototype. Servo torques are
-    #: limited to the URDF's joint efforts (80, 80, 40, 40, 9, 9, 9 N·m) on
-    #: top of the gravity compensation.
-    servo_kp: tuple[float, ...] = (51200.0,) * 4 + (32000.0,) * 3
+    #: Position gains of the integrated-velocity servos, N·m/rad, one per
+    #: joint (None: the arm's). The Sawyer's are 64 × the Menagerie's
+    #: position gains: a joint then follows a velocity step to 90 % in
+    #: 20–24 ms (overshoot ≤ 17 %, at the wrist), as the paper's fast joint
+    #: servos assume; with the Menagerie's gains it took ~200 ms, which broke
+    #: every controller in the prototype. The other arms take the same gains
+    #: by joint size. Servo torques are limited to the URDF's joint efforts
+    #: (the Sawyer's 80, 80, 40, 40, 9, 9, 9 N·m) on top of the gravity
+    #: compensation.
+    servo_kp: tuple[float, ...] | None = None
     #: Servo damping as a fraction of kp, s (sets the velocity time constant).
     servo_kv_ratio: float = 0.01
     #: Servo speed s relative to the gains above: kp × s², kv × s, so a
@@ -103,11 +110,11 @@ class SceneConfig:
     #: Plate top relative to the tool face at `home`, m (> 0: pressed in).
     preload: float = 0.0
     #: The plate's centre relative to the tool tip at `home`, m (x, y in the
-    #: base frame): by default the centre of the paper's circle, which
-    #: starts at home and lies 80 mm behind it along −x.
-    plate_offset: tuple[float, float] = (-0.08, 0.0)
-    #: Initial joint positions, rad.
-    home: tuple[float, ...] = tuple(HOME)
+    #: base frame; None: the arm's, for every shipped arm the centre of the
+    #: paper's circle, which starts at home and lies 80 mm behind it along −x).
+    plate_offset: tuple[float, float] | None = None
+    #: Initial joint positions, rad (None: the arm's home).
+    home: tuple[float, ...] | None = None
     #: Where the tilt compliance sits: "contact" — a thin pad under the
     #: tool face on two spring hinges through the face centre, so the torque
     #: grows with the tilt of the tool relative to the surface right where
@@ -126,8 +133,28 @@ class SceneConfig:
     #: Mass of an obstacle, kg (230 × 300 × 10 mm of polycarbonate: 0.83).
     obstacle_mass: float = 0.83
     obstacles: tuple[tuple[float, float, float], ...] = ()
-    #: URDF file.
-    urdf: str = str(DEFAULT_URDF)
+    #: URDF file (None: the arm's).
+    urdf: str | None = None
+
+    def __post_init__(self) -> None:
+        arm = arms.load(self.robot)
+        for key, value in (
+            ("home", arm.home),
+            ("servo_kp", arm.servo_kp),
+            ("plate_offset", arm.plate_offset),
+            ("urdf", str(arm.urdf)),
+        ):
+            if getattr(self, key) is None:
+                object.__setattr__(self, key, value)
+        for key in ("home", "servo_kp"):
+            value = getattr(self, key)
+            if len(value) != arm.dof:
+                raise ValueError(f"scene.{key}: expected {arm.dof} values for the {arm.title}, got {value}")
+
+    @property
+    def arm(self) -> arms.Arm:
+        """The arm's data."""
+        return arms.load(self.robot)
 
 
 @dataclass
@@ -154,6 +181,10 @@ class Scene:
     def __post_init__(self) -> None:
         self.data = mujoco.MjData(self.model)
         m = self.model
+        #: The arm's data and its number of joints (the first `dof` of
+        #: qpos, qvel, ctrl and act).
+        self.arm = self.config.arm
+        self.dof = n = self.arm.dof
         self.ids = {
             "ft": m.site("ft").id,
             "tool_tip": m.site("tool_tip").id,
@@ -175,8 +206,8 @@ class Scene:
         #: Length of a full-physics state row (:meth:`advance`'s `state`), and
         #: where the arm's joints sit in one (time first).
         self.state_size = self._state0.shape[1]
-        self.state_q = slice(1, 1 + 7)
-        self.state_qd = slice(1 + m.nq, 1 + m.nq + 7)
+        self.state_q = slice(1, 1 + n)
+        self.state_qd = slice(1 + m.nq, 1 + m.nq + n)
         self._rollout = rollout.Rollout(nthread=0)
         self.reset()
 
@@ -185,19 +216,19 @@ class Scene:
         obstacles parked."""
         q = np.asarray(self.config.home if q is None else q, dtype=float)
         mujoco.mj_resetData(self.model, self.data)
-        self.data.qpos[:7] = q
-        self.data.act[:7] = q
+        self.data.qpos[: self.dof] = q
+        self.data.act[: self.dof] = q
         for i in range(1, len(self.mocap_ids)):
             self.data.mocap_pos[self.mocap_ids[i]] = PARKED
         mujoco.mj_forward(self.model, self.data)
 
     @property
     def q(self) -> np.ndarray:
-        return self.data.qpos[:7].copy()
+        return self.data.qpos[: self.dof].copy()
 
     @property
     def qd(self) -> np.ndarray:
-        return self.data.qvel[:7].copy()
+        return self.data.qvel[: self.dof].copy()
 
     @property
     def nmocap(self) -> int:
@@ -206,7 +237,7 @@ class Scene:
     def step(self, qd_command: np.ndarray) -> None:
         """One physics step with joint velocity commands (rad/s), mocap
         bodies where they are."""
-        self.data.ctrl[:7] = qd_command
+        self.data.ctrl[: self.dof] = qd_command
         mujoco.mj_step(self.model, self.data)
 
     def mocap_controls(self, pos: np.ndarray, quat: np.ndarray) -> np.ndarray:
@@ -225,14 +256,14 @@ class Scene:
         self, qd_command: np.ndarray, controls: np.ndarray, sensordata: np.ndarray, state: np.ndarray | None = None
     ) -> None:
         """``len(controls)`` physics steps in one call into MuJoCo: joint
-        velocity commands `qd_command` throughout (7) or per step (steps ×
-        7), mocap poses per step from `controls` (rows from
+        velocity commands `qd_command` throughout (dof) or per step (steps ×
+        dof), mocap poses per step from `controls` (rows from
         :meth:`mocap_controls`; their first ``nu`` columns are overwritten).
         Every step's sensor data goes to `sensordata` (steps ×
         nsensordata) and, if given, the full physics state after each step
         to `state` (its joints at :attr:`state_q`, :attr:`state_qd`)."""
         m, d = self.model, self.data
-        controls[:, :7] = qd_command
+        controls[:, : self.dof] = qd_command
         mujoco.mj_getState(m, d, self._state0[0], self._spec)
         self._rollout.rollout(
             [m],
@@ -273,12 +304,14 @@ class Scene:
 
 
 def _compile(c: SceneConfig) -> mujoco.MjModel:
+    assert c.urdf is not None and c.home is not None and c.servo_kp is not None and c.plate_offset is not None
     spec = mujoco.MjSpec.from_file(c.urdf)
+    joints = c.arm.joints
     spec.option.timestep = c.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     for body in spec.bodies:
         if body.name != "world":
-            body.gravcomp = 1.0  # the Sawyer compensates gravity itself
+            body.gravcomp = 1.0  # the arm compensates gravity itself
     for joint in spec.joints:
         joint.armature = c.armature
     friction = [c.friction, 0.005, 0.0001]
@@ -330,10 +363,13 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
         reftype=site,
         refname="ft",
     )
-    for i, joint in enumerate(JOINTS):
+    for i, joint in enumerate(joints):
         a = spec.add_actuator(name=f"servo_{joint}", target=joint, trntype=mujoco.mjtTrn.mjTRN_JOINT)
         kp, kv = c.servo_kp[i] * c.servo_bandwidth**2, c.servo_kp[i] * c.servo_kv_ratio * c.servo_bandwidth
-        a.set_to_intvelocity(kp=kp, kv=kv, inheritrange=1.0)
+        # The integrator's range is the joint's; a joint without limits
+        # (URDF "continuous") gets an unlimited one.
+        limited = spec.joint(joint).limited != mujoco.mjtLimited.mjLIMITED_FALSE
+        a.set_to_intvelocity(kp=kp, kv=kv, inheritrange=1.0 if limited else 0.0)
         # Torque limits: the URDF's efforts, kept by MuJoCo as the joint's
         # actuator force range.
         spec.joint(joint).actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
@@ -341,7 +377,7 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
     # Where the tool face is at home: the plate goes right under it.
     probe = spec.compile()
     d = mujoco.MjData(probe)
-    d.qpos[:7] = c.home
+    d.qpos[: len(joints)] = c.home
     mujoco.mj_kinematics(probe, d)
     tip = d.site_xpos[probe.site("tool_tip").id].copy()
     half = np.array(c.plate_size) / 2

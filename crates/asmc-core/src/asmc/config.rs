@@ -50,6 +50,17 @@ pub struct Posture<const N: usize> {
     pub q0: SVector<f64, N>,
 }
 
+impl<const N: usize> Posture<N> {
+    /// The same gains for `M` joints, `q0` all zeros (to be set).
+    pub fn resized<const M: usize>(&self) -> Posture<M> {
+        Posture {
+            kv: self.kv,
+            kp: self.kp,
+            q0: SVector::zeros(),
+        }
+    }
+}
+
 /// The approach phase: before contact the tool moves along its z axis at
 /// a bounded speed, orientation held, until the contact force reaches
 /// `switch_force`; then the sliding-mode level 1 takes over.
@@ -359,6 +370,41 @@ fn non_negative(field: &'static str, v: f64) -> Result<(), ConfigError> {
 }
 
 impl<const N: usize> Config<N> {
+    /// The same parameters for an arm of `M` joints: only level 3's home
+    /// posture (38) depends on the joint count, so it is given anew.
+    ///
+    /// ```
+    /// use asmc_core::asmc::{Config, Posture};
+    /// use nalgebra::SVector;
+    ///
+    /// // A 6-joint arm (a UR5e's home, rad) with the Sawyer's defaults.
+    /// let home = SVector::from([0.0, -1.571, 1.571, -1.571, -1.571, 0.0]);
+    /// let s = Config::sawyer();
+    /// let ur = s.with_posture(Posture { q0: home, ..s.posture.resized() });
+    /// assert_eq!(ur.u_plus, s.u_plus);
+    /// assert!(ur.validate().is_ok());
+    /// ```
+    pub fn with_posture<const M: usize>(self, posture: Posture<M>) -> Config<M> {
+        Config {
+            ts: self.ts,
+            targets: self.targets,
+            u_plus: self.u_plus,
+            weights: self.weights,
+            gain_modes: self.gain_modes,
+            max_weights: self.max_weights,
+            tracking: self.tracking,
+            posture,
+            tolerance: self.tolerance,
+            rate_filter_hz: self.rate_filter_hz,
+            jacobian_error: self.jacobian_error,
+            reaching_floor: self.reaching_floor,
+            reaching_stiffness: self.reaching_stiffness,
+            reaching_time: self.reaching_time,
+            approach: self.approach,
+            safety: self.safety,
+        }
+    }
+
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
         positive("ts", self.ts)?;

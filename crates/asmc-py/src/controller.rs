@@ -1,0 +1,306 @@
+//! `asmc.Asmc`, `asmc.Admittance` and the `asmc.Diagnostics` of a tick, for
+//! chains of 6 or 7 joints.
+
+use asmc_core::admittance::Admittance as CoreAdmittance;
+use asmc_core::asmc::{
+    Asmc as CoreAsmc, Diagnostics as CoreDiagnostics, Fault, Input, Output, Phase, Reference,
+};
+use nalgebra::{SMatrix, Vector6};
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::ControlFault;
+use crate::arrays::{matrix_out, vector, vector_out};
+use crate::chain::{AnyChain, Chain};
+use crate::config::{self, AnyAdmittanceConfig, AnyAsmcConfig};
+use crate::dof::{by_dof, each, each_pair};
+
+by_dof!(
+    /// Diagnostics of a tick of any supported joint count.
+    pub enum AnyDiagnostics = CoreDiagnostics
+);
+by_dof!(
+    /// An ASMC of any supported joint count.
+    pub enum AnyAsmc = CoreAsmc
+);
+by_dof!(
+    /// An admittance controller of any supported joint count.
+    pub enum AnyAdmittance = CoreAdmittance
+);
+
+fn fault(f: Fault) -> PyErr {
+    ControlFault::new_err(f.to_string())
+}
+
+fn phase_name(p: Phase) -> &'static str {
+    match p {
+        Phase::Approach => "approach",
+        Phase::Contact => "contact",
+    }
+}
+
+/// `(qdd, diagnostics)` of a tick.
+type Tick<'py> = (Bound<'py, PyArray1<f64>>, Diagnostics);
+
+/// The error of a chain and a config of different joint counts.
+fn mismatch(chain: usize, config: usize) -> PyErr {
+    PyValueError::new_err(format!(
+        "posture.q0: the config's home posture has {config} joint angles but the chain has \
+         {chain} joints; set config[\"posture.q0\"] to {chain} angles (rad)"
+    ))
+}
+
+/// What a controller tick computed besides ``qdd``, for plots and logs
+/// (arrays are built on access). Level-1 rows are always in the order
+/// (z, α, β, x, y): the normal force, the two tilt torques, the two lateral
+/// forces. n is the chain's joint count.
+#[pyclass(module = "asmc._core", frozen)]
+pub struct Diagnostics {
+    pub(crate) inner: AnyDiagnostics,
+}
+
+#[pymethods]
+impl Diagnostics {
+    /// ``"approach"`` (moving along the tool z axis to the surface) or
+    /// ``"contact"`` (the sliding-mode level 1 on).
+    #[getter]
+    fn phase(&self) -> &'static str {
+        each!(&self.inner, AnyDiagnostics, d => phase_name(d.phase))
+    }
+    /// σ of the level-1 rows (z, α, β, x, y), shape (5,), N and N·m:
+    /// Fz − Fz,ref, Fα, Fβ, |Fx| − Fx,max, |Fy| − Fy,max (eqs. 27–32;
+    /// the last two ≤ 0 while the lateral bound holds).
+    #[getter]
+    fn sigma<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.sigma))
+    }
+    /// φ = σ + K σ̇ of the level-1 rows (eqs. 18–19), shape (5,), N and
+    /// N·m; the sliding surfaces (equalities φ = 0, inequalities φ ≤ 0).
+    #[getter]
+    fn phi<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.phi))
+    }
+    /// Which level-1 rows were in use this tick (5 booleans, z α β x y): an
+    /// inequality row only while violated (φ > 0).
+    #[getter]
+    fn active(&self) -> Vec<bool> {
+        each!(&self.inner, AnyDiagnostics, d => (0..5).map(|i| d.active.contains(i)).collect())
+    }
+    /// Weights W̄ of the level-1 rows after this tick's adaptation (eqs.
+    /// 21–22), shape (5,), dimensionless.
+    #[getter]
+    fn weights<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.weights))
+    }
+    /// Effective switching gains W̄ u⁺ of this tick (Fig. 3's u⁺ₓ; with the
+    /// reaching floor, the floored weights), shape (5,), m/s² and rad/s².
+    #[getter]
+    fn gains<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.gains))
+    }
+    /// Chattering band per unit contact stiffness, Ts u⁺ W̄ (eq. 20), shape
+    /// (5,), m and rad: times the stiffness (N/m, N·m/rad) it is the band in
+    /// N and N·m.
+    #[getter]
+    fn band_per_stiffness<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.band_per_stiffness))
+    }
+    /// Rank of the active level-1 rows (≤ 5).
+    #[getter]
+    fn rank_level1(&self) -> usize {
+        each!(&self.inner, AnyDiagnostics, d => d.rank_level1)
+    }
+    /// Level-1 residual A₁ q̈c − b₁ (eq. 7), shape (5,).
+    #[getter]
+    fn residual_level1<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.residual_level1))
+    }
+    /// Level-2 residual A₂ q̈c − b₂ (eq. 37), shape (6,), m/s² and rad/s².
+    #[getter]
+    fn residual_level2<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.residual_level2))
+    }
+    /// Level-3 residual q̈c − b₃ (eq. 38), shape (n,), rad/s².
+    #[getter]
+    fn residual_level3<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.residual_level3))
+    }
+    /// Each level's term of q̈c (eq. 7), shape (3, n), rad/s²: the rows sum
+    /// to ``qdd``.
+    #[getter]
+    fn contributions<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => {
+            let c = &d.contributions;
+            matrix_out(py, &SMatrix::<f64, 3, N>::from_rows(&[
+                c[0].transpose(),
+                c[1].transpose(),
+                c[2].transpose(),
+            ]))
+        })
+    }
+    /// Measured pose p = [x y z α β γ], m and rad, shape (6,), base frame.
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.pose))
+    }
+    /// Pose error fed to level 2, pref − p with the angles wrapped and the
+    /// error bounded (``tracking.max_position_error``,
+    /// ``tracking.max_angle_error``), m and rad, shape (6,).
+    #[getter]
+    fn pose_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.pose_error))
+    }
+}
+
+/// The input of a tick from its Python arguments.
+fn input<const N: usize>(
+    q: &Bound<'_, PyAny>,
+    qd: &Bound<'_, PyAny>,
+    wrench: &Bound<'_, PyAny>,
+    reference: &Bound<'_, PyAny>,
+    reference_velocity: Option<&Bound<'_, PyAny>>,
+    reference_acceleration: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Input<N>> {
+    let q = vector::<N>(q, "q")?;
+    let qd = vector::<N>(qd, "qd")?;
+    let wrench = vector::<6>(wrench, "wrench")?;
+    let pose: Vector6<f64> = vector::<6>(reference, "reference")?;
+    let reference = match (reference_velocity, reference_acceleration) {
+        (None, None) => Reference::Pose(pose),
+        (Some(v), Some(a)) => Reference::Trajectory {
+            pose,
+            velocity: vector::<6>(v, "reference_velocity")?,
+            acceleration: vector::<6>(a, "reference_acceleration")?,
+        },
+        _ => {
+            return Err(PyValueError::new_err(
+                "reference_velocity and reference_acceleration: give both or neither",
+            ));
+        }
+    };
+    Ok(Input {
+        q,
+        qd,
+        wrench,
+        reference,
+    })
+}
+
+/// A tick's Python result.
+fn output<'py, const N: usize>(
+    py: Python<'py>,
+    out: Result<Output<N>, Fault>,
+) -> PyResult<Tick<'py>>
+where
+    AnyDiagnostics: From<CoreDiagnostics<N>>,
+{
+    let out = out.map_err(fault)?;
+    Ok((
+        vector_out(py, &out.qdd),
+        Diagnostics {
+            inner: out.diagnostics.into(),
+        },
+    ))
+}
+
+/// A controller class: construction from a chain and a config, `step`,
+/// `reset`, and any extra methods.
+macro_rules! controller_class {
+    ($(#[$doc:meta])* $name:ident, $any:ident, $core:ident, $config:ty, $anyconfig:ident, { $($extra:tt)* }) => {
+        $(#[$doc])*
+        #[pyclass(module = "asmc._core")]
+        pub struct $name {
+            inner: $any,
+        }
+
+        #[pymethods]
+        impl $name {
+            /// A controller for ``chain`` with a copy of ``config``, whose
+            /// ``posture.q0`` must have one angle per joint of the chain
+            /// (ValueError otherwise, as for any invalid config).
+            #[new]
+            fn new(chain: &Chain, config: &$config) -> PyResult<Self> {
+                each_pair!(&chain.inner, AnyChain, c, &config.inner, $anyconfig, k => {
+                    $core::<N>::new(c.clone(), *k)
+                        .map(|inner| Self { inner: inner.into() })
+                        .map_err(|e| PyValueError::new_err(e.to_string()))
+                }, |chain, config| Err(mismatch(chain, config)))
+            }
+
+            /// One tick (``config["ts"]`` apart): returns ``(qdd, diagnostics)``,
+            /// ``qdd`` the commanded joint accelerations q̈c (n,), rad/s²,
+            /// to be integrated once into the velocity command.
+            ///
+            /// ``q`` (n,) rad and ``qd`` (n,) rad/s: the measured joint
+            /// state. ``wrench`` (6,): ``[Fx Fy Fz Fα Fβ Fγ]`` that the
+            /// environment exerts on the tool, in tool axes at the tool
+            /// frame's origin, N and N·m (pressing gives Fz < 0).
+            /// ``reference`` (6,): the pose ``[x y z α β γ]`` to track, m and
+            /// rad, base frame; with ``reference_velocity`` and
+            /// ``reference_acceleration`` (6,) both given, a trajectory
+            /// with feed-forward (eq. 37). Arrays are float64.
+            ///
+            /// Raises ControlFault when the tick gives no command (stop
+            /// the arm: see docs/safety.md) and ValueError on a bad
+            /// argument (wrong shape or dtype, NaN), naming it.
+            #[pyo3(signature = (q, qd, wrench, reference, reference_velocity = None, reference_acceleration = None))]
+            #[allow(clippy::too_many_arguments)] // the Python signature
+            fn step<'py>(
+                &mut self,
+                py: Python<'py>,
+                q: &Bound<'py, PyAny>,
+                qd: &Bound<'py, PyAny>,
+                wrench: &Bound<'py, PyAny>,
+                reference: &Bound<'py, PyAny>,
+                reference_velocity: Option<&Bound<'py, PyAny>>,
+                reference_acceleration: Option<&Bound<'py, PyAny>>,
+            ) -> PyResult<Tick<'py>> {
+                each!(&mut self.inner, $any, ctl => {
+                    let input = input::<N>(q, qd, wrench, reference, reference_velocity, reference_acceleration)?;
+                    output(py, ctl.step(&input))
+                })
+            }
+
+            /// Start over: histories (rates, the fault checks); the ASMC
+            /// also resets its weights and goes back to the approach phase.
+            fn reset(&mut self) {
+                each!(&mut self.inner, $any, ctl => ctl.reset());
+            }
+
+            /// Joint count n of the chain it controls.
+            #[getter]
+            fn dof(&self) -> usize {
+                self.inner.dof()
+            }
+
+            $($extra)*
+        }
+    };
+}
+
+controller_class!(
+    /// The ASMC controller (paper §3–4) for a chain of 6 or 7 joints:
+    /// level 1 holds Fz = Fz,ref and Fα = Fβ = 0 and bounds |Fx|, |Fy| with
+    /// adaptive sliding-mode rows, level 2 tracks the reference, level 3
+    /// keeps the home posture ``posture.q0``; ``Asmc(chain, config)``.
+    Asmc, AnyAsmc, CoreAsmc, config::AsmcConfig, AnyAsmcConfig, {
+        /// ``"approach"`` or ``"contact"`` (see ``Diagnostics.phase``).
+        #[getter]
+        fn phase(&self) -> &'static str {
+            each!(&self.inner, AnyAsmc, ctl => phase_name(ctl.phase()))
+        }
+
+        /// A copy of the configuration.
+        #[getter]
+        fn config(&self) -> config::AsmcConfig {
+            each!(&self.inner, AnyAsmc, ctl => config::AsmcConfig { inner: (*ctl.config()).into() })
+        }
+    }
+);
+
+controller_class!(
+    /// The admittance baseline (paper §5, eqs. 39–44) for a chain of 6 or 7
+    /// joints; ``Admittance(chain, config)``.
+    Admittance, AnyAdmittance, CoreAdmittance, config::AdmittanceConfig, AnyAdmittanceConfig, {}
+);

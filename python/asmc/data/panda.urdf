@@ -1,0 +1,1 @@
+../../../urdf/panda.urdf
