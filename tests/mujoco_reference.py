@@ -42,9 +42,10 @@ KINEMATICS_COLUMNS = (
 )
 
 
-def load_model() -> tuple[mujoco.MjModel, int]:
-    """The Sawyer as MuJoCo compiles the URDF, with a site at ``tool_tip``."""
-    spec = mujoco.MjSpec.from_file(str(URDF))
+def load_model(urdf: Path = URDF) -> tuple[mujoco.MjModel, int]:
+    """An arm (the Sawyer by default) as MuJoCo compiles its URDF, with a
+    site at ``tool_tip``."""
+    spec = mujoco.MjSpec.from_file(str(urdf))
     spec.body(TIP_BODY).add_site(name=TIP_BODY)
     model = spec.compile()
     return model, model.site(TIP_BODY).id

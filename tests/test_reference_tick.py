@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 import asmc
+from asmc.sim import arms
 
 import mujoco_reference as ref
 
@@ -121,7 +122,7 @@ class Kin:
         """The controllers' view under eq. (45): Jn,e = Jn + je S ∘ |Jn| in
         place of Jn, and J = L R Jn,e (4); J̇n q̇ and the state stay true."""
         out = copy.copy(self)
-        out.jn = self.jn + je * S_45 * np.abs(self.jn)
+        out.jn = self.jn + je * S_45[:, : self.jn.shape[1]] * np.abs(self.jn)  # 6 joints: S's first 6 columns
         blk = np.zeros((6, 6))
         blk[:3, :3] = blk[3:, 3:] = self.r
         lmap = np.eye(6)
@@ -192,7 +193,7 @@ class NumpyAsmc:
             for i in (2, 3, 4):
                 stored_p_ref[i] = kin.p[i]
         self.prev = {"p_ref": stored_p_ref, "pd_ref": pd_ref, "f": f, "phi": phi}
-        return hierarchy([(a1, b1), (kin.j[level2], b2[level2]), (np.eye(7), b3)])
+        return hierarchy([(a1, b1), (kin.j[level2], b2[level2]), (np.eye(len(q)), b3)])
 
     def reaching_floor(self, kin, qd, f, phi):
         """The weights in b₁: W̄, with the reaching floor (not in the paper;
@@ -236,31 +237,46 @@ class NumpyAdmittance:
         a1 = md[:, None] * kin.jn
         po = c["posture"]
         b3 = -po["kv"] * qd + po["kp"] * (np.array(po["q0"]) - q)
-        return hierarchy([(a1, b1), (np.eye(7), b3)])
+        return hierarchy([(a1, b1), (np.eye(len(q)), b3)])
 
 
-@pytest.fixture(scope="module")
-def world():
-    model, site = ref.load_model()
-    chain = asmc.Chain.from_urdf(str(ref.URDF), "right_arm_base_link", "tool_tip")
+#: The arms the reference runs on: the paper's 7-joint Sawyer and a 6-joint
+#: UR5e (the other arms' kinematics are checked in test_sim_arms.py).
+ARMS = ("sawyer", "ur5e")
+
+
+@pytest.fixture(scope="module", params=ARMS)
+def world(request):
+    arm = arms.load(request.param)
+    model, site = ref.load_model(arm.urdf)
+    chain = arm.chain()
+    HOMES[chain.dof] = np.array(arm.home)
     return model, mujoco.MjData(model), site, chain
 
 
+#: Each joint count's home posture (set by the `world` in use).
+HOMES: dict[int, np.ndarray] = {}
+
+
 def random_tick(rng, q0, kin_fn):
-    q = q0 + rng.uniform(-0.3, 0.3, 7)
-    qd = rng.uniform(-0.3, 0.3, 7)
+    q = q0 + rng.uniform(-0.3, 0.3, len(q0))
+    qd = rng.uniform(-0.3, 0.3, len(q0))
     f = np.array([rng.uniform(-30, 30), rng.uniform(-30, 30), rng.uniform(-30, -2), *rng.uniform(-0.5, 0.5, 3)])
     kin = kin_fn(q, qd)
     p_ref = kin.p + np.concatenate([rng.uniform(-0.02, 0.02, 3), rng.uniform(-0.1, 0.1, 3)])
     return q, qd, f, p_ref, kin
 
 
-def config_for(controller):
+def config_for(controller, chain):
     """The sawyer preset in contact, with ("asmc-floor") or without the
-    reaching floor, or the CAC's paper preset ("admittance")."""
+    reaching floor, or the CAC's paper preset ("admittance"), with the
+    chain's home posture."""
     if not controller.startswith("asmc"):
-        return asmc.AdmittanceConfig.paper()
+        cfg = asmc.AdmittanceConfig.paper()
+        cfg["posture.q0"] = list(HOMES[chain.dof])
+        return cfg
     cfg = asmc.AsmcConfig.sawyer()
+    cfg["posture.q0"] = list(HOMES[chain.dof])
     cfg["approach.enabled"] = False
     cfg["reaching_floor"] = 1.5 if controller == "asmc-floor" else None
     return cfg
@@ -276,7 +292,7 @@ def assert_close(rust, numpy, what):
 def test_one_tick_matches_the_numpy_reference(world, controller):
     model, data, site, chain = world
     rng = np.random.default_rng(11)
-    cfg = config_for(controller)
+    cfg = config_for(controller, chain)
     d = cfg.to_dict()
     q0 = np.array(d["posture"]["q0"])
     for i in range(200):
@@ -297,7 +313,7 @@ def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
     model, data, site, chain = world
     rng = np.random.default_rng(12)
     smc = controller.startswith("asmc")
-    cfg = config_for(controller)
+    cfg = config_for(controller, chain)
     if smc:
         cfg["gain_modes"] = [{"mode": "adaptive", "mu": 0.5, "window": 1}] * 5  # adapt visibly
     cfg["safety.max_active_work"] = None  # random forces are no passive contact
@@ -307,8 +323,8 @@ def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
     for run in range(20):
         rust_ctl = asmc.Asmc(chain, cfg) if smc else asmc.Admittance(chain, cfg)
         np_ctl = NumpyAsmc(d) if smc else NumpyAdmittance(d)
-        q = q0 + rng.uniform(-0.2, 0.2, 7)
-        qd = rng.uniform(-0.2, 0.2, 7)
+        q = q0 + rng.uniform(-0.2, 0.2, len(q0))
+        qd = rng.uniform(-0.2, 0.2, len(q0))
         p_ref = Kin(model, data, site, q, qd).p
         f = np.array([0.0, 0.0, -15.0, 0.0, 0.0, 0.0])
         for tick in range(15):
@@ -337,7 +353,7 @@ def test_a_jacobian_error_changes_the_jacobians_the_controller_uses(world, contr
     CAC's Md Jn and Cd Jn q̇), and not the one built on the true Jn."""
     model, data, site, chain = world
     rng = np.random.default_rng(13)
-    cfg = config_for(controller)
+    cfg = config_for(controller, chain)
     cfg["jacobian_error"] = 0.15
     d = cfg.to_dict()
     reference = NumpyAsmc if controller.startswith("asmc") else NumpyAdmittance
@@ -362,7 +378,7 @@ def test_feed_forward_bounded_errors_and_masked_rows_match_the_numpy_reference(w
     model, data, site, chain = world
     rng = np.random.default_rng(14)
     smc = controller.startswith("asmc")
-    cfg = config_for(controller)
+    cfg = config_for(controller, chain)
     if smc:
         cfg["tracking.normal_rows"] = normal_rows
         cfg["tracking.max_position_error"] = 0.01
@@ -374,8 +390,8 @@ def test_feed_forward_bounded_errors_and_masked_rows_match_the_numpy_reference(w
     for run in range(10):
         rust_ctl = asmc.Asmc(chain, cfg) if smc else asmc.Admittance(chain, cfg)
         np_ctl = NumpyAsmc(d) if smc else NumpyAdmittance(d)
-        q = q0 + rng.uniform(-0.2, 0.2, 7)
-        qd = rng.uniform(-0.2, 0.2, 7)
+        q = q0 + rng.uniform(-0.2, 0.2, len(q0))
+        qd = rng.uniform(-0.2, 0.2, len(q0))
         f = np.array([0.0, 0.0, -15.0, 0.0, 0.0, 0.0])
         for tick in range(10):
             kin = Kin(model, data, site, q, qd)
@@ -404,14 +420,15 @@ def test_reset_starts_over(world, controller):
     rng = np.random.default_rng(15)
     smc = controller == "asmc"
     cfg = asmc.AsmcConfig.sawyer() if smc else asmc.AdmittanceConfig.paper()
+    cfg["posture.q0"] = list(HOMES[chain.dof])
     if smc:
         cfg["gain_modes"] = [{"mode": "adaptive", "mu": 0.5, "window": 1}] * 5
     make = (lambda: asmc.Asmc(chain, cfg)) if smc else (lambda: asmc.Admittance(chain, cfg))
     q0 = np.array(cfg.to_dict()["posture"]["q0"])
     ticks = [
         (
-            q0 + rng.uniform(-0.1, 0.1, 7),
-            rng.uniform(-0.2, 0.2, 7),
+            q0 + rng.uniform(-0.1, 0.1, len(q0)),
+            rng.uniform(-0.2, 0.2, len(q0)),
             np.array([*rng.uniform(-25, 25, 2), rng.uniform(-30, -16), 0.1, -0.1, 0.0]),
         )
         for _ in range(30)
