@@ -1,8 +1,11 @@
 """Cost of one `Asmc.step` called from Python, argument conversion included,
-beside a no-op call into the extension and the NumPy reference tick of the
-tests, in one run; and the cost of recording a tick to MCAP.
+on the 7-joint Sawyer and the 6-joint UR5e, beside a no-op call into the
+extension and the NumPy reference tick of the tests, in one run; and the
+cost of recording a tick to MCAP.
 
     python3 benches/python_step.py
+    python3 benches/python_step.py --step   # the steps only: runs with any
+                                            # installed asmc, e.g. an older one
 """
 
 from __future__ import annotations
@@ -21,7 +24,6 @@ sys.path.insert(0, str(ROOT / "tests"))
 import mujoco  # noqa: E402
 
 import mujoco_reference as ref  # noqa: E402
-from test_reference_tick import Kin, NumpyAsmc  # noqa: E402
 
 
 def median_us(fn, number: int, repeat: int = 7) -> float:
@@ -42,6 +44,8 @@ def setup():
 
 
 def main() -> None:
+    from test_reference_tick import Kin, NumpyAsmc
+
     chain, cfg, ctl, q, qd, f, p = setup()
     model, site = ref.load_model()
     data = mujoco.MjData(model)
@@ -52,8 +56,32 @@ def main() -> None:
     noop = median_us(lambda: chain.dof, 200000)
     reference = median_us(lambda: np_ctl.step(Kin(model, data, site, q, qd), q, qd, f, p), 500)
     print(f"Asmc.step from Python:            {step:8.2f} us")
+    six = six_joint_step()
+    if six is not None:
+        print(f"Asmc.step, 6 joints (UR5e):       {six:8.2f} us")
     print(f"no-op call into the extension:    {noop:8.2f} us")
     print(f"NumPy reference tick (+ MuJoCo):  {reference:8.2f} us")
+
+
+def six_joint_step() -> float | None:
+    """`Asmc.step` on the UR5e (None with an extension that takes 7 joints
+    only, i.e. before asmc 0.3)."""
+    urdf = ROOT / "urdf" / "ur5e.urdf"
+    try:
+        chain = asmc.Chain.from_urdf(str(urdf), "base", "tool_tip")
+    except asmc.ChainError:
+        return None
+    home = [0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0.0]
+    cfg = asmc.AsmcConfig.sawyer()
+    cfg["posture.q0"] = home
+    cfg["approach.enabled"] = False
+    cfg["safety.frozen_ticks"] = 0
+    ctl = asmc.Asmc(chain, cfg)
+    q, qd = np.array(home), np.zeros(6)
+    f = np.array([1.0, -2.0, -14.0, 0.02, -0.01, 0.0])
+    p = chain.kinematics(q).pose_vector
+    ctl.step(q, qd, f, p)
+    return median_us(lambda: ctl.step(q, qd, f, p), 20000)
 
 
 def recorder_cost() -> None:
@@ -68,6 +96,19 @@ def recorder_cost() -> None:
     print(f"Recorder.record (9 topics, zstd): {record:8.2f} us per tick")
 
 
+def steps() -> None:
+    """The two steps alone, best of 5 medians (for A/B runs of two builds)."""
+    _, _, ctl, q, qd, f, p = setup()
+    seven = min(median_us(lambda: ctl.step(q, qd, f, p), 20000) for _ in range(5))
+    print(f"asmc {asmc.__file__}")
+    print(f"Asmc.step, 7 joints (Sawyer):     {seven:8.2f} us")
+    six = six_joint_step()
+    print(f"Asmc.step, 6 joints (UR5e):       {six:8.2f} us" if six is not None else "6 joints: not supported")
+
+
 if __name__ == "__main__":
-    main()
-    recorder_cost()
+    if "--step" in sys.argv:
+        steps()
+    else:
+        main()
+        recorder_cost()

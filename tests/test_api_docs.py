@@ -90,3 +90,52 @@ def test_every_config_key_is_described_and_the_table_is_current(kind, config):
     assert (ROOT / "docs" / "config-keys.md").read_text() == markdown(), (
         "run scripts/docs to refresh docs/config-keys.md"
     )
+
+
+def test_the_stubs_carry_the_docstrings_for_ides():
+    """IDEs read `_core.pyi`, not the extension: its docstrings are the
+    extension's (scripts/stubs copies them)."""
+    done = subprocess.run(
+        [sys.executable, str(ROOT / "scripts" / "stubs"), "--check"], capture_output=True, text=True, check=False
+    )
+    assert done.returncode == 0, done.stderr
+
+
+#: A shape as the docstrings write it: (6,), (n,), (6, n), (3, 3), (k, 6).
+SHAPE = re.compile(r"\((\d+|n|m|k)(, ?(\d+|n|m))?,?\)")
+#: Units and the like a docstring of a number or an array names.
+UNITS = re.compile(
+    r"\b(m|rad|s|N|N·m|Hz|kg|m/s|rad/s|rad/s²|m/s²|dimensionless|booleans?|strings?)\b|(?i:rotation)|ranks?|units of"
+)
+
+
+def test_every_array_the_api_returns_states_its_shape_and_unit():
+    """help() on any property or method that gives an array says its shape
+    (n: the chain's joint count) and its unit (or that it is a rotation,
+    flags, a rank)."""
+    import ast
+
+    stubs = ast.parse((ROOT / "python" / "asmc" / "_core.pyi").read_text())
+    missing = []
+    for cls in (n for n in stubs.body if isinstance(n, ast.ClassDef)):
+        for fn in (n for n in cls.body if isinstance(n, ast.FunctionDef) and not n.name.startswith("_")):
+            returns = ast.unparse(fn.returns) if fn.returns else ""
+            if "_Array" not in returns:
+                continue
+            doc = getattr(getattr(asmc, cls.name), fn.name).__doc__ or ""
+            if not SHAPE.search(doc) or not UNITS.search(doc):
+                missing.append(f"{cls.name}.{fn.name}")
+    assert missing == []
+
+
+@pytest.mark.parametrize("kind", ["asmc", "admittance"])
+def test_help_on_a_config_lists_every_key_with_its_unit_and_defaults(kind):
+    from asmc.config_keys import keys_of, table
+
+    cls = asmc.AsmcConfig if kind == "asmc" else asmc.AdmittanceConfig
+    doc = cls.__doc__ or ""
+    keys = keys_of(cls.paper())
+    assert keys and all(f"``{k}``" in doc for k in keys)
+    flat = " ".join(doc.split())  # the entries are wrapped
+    for row in table(kind):
+        assert " ".join(f"``{row['key']}`` ({row['unit']}): {row['meaning']}. Default: ".split()) in flat

@@ -15,11 +15,12 @@ import numpy as np
 import pytest
 
 import asmc
-import mujoco_reference as ref
 from asmc.sim import arms
 from asmc.sim.runner import run
 from asmc.sim.scenario import Scenario, ScenarioError
 from asmc.sim.scene import Scene, SceneConfig
+
+import mujoco_reference as ref
 
 ROOT = Path(__file__).resolve().parents[1]
 OTHERS = ("panda", "ur5e", "gen3")
@@ -168,7 +169,7 @@ def test_bad_robots_and_lengths_are_named():
         Scenario.load("circle", {"robot": "kuka"})
     with pytest.raises(ScenarioError, match=r"scene\.home: expected 6 finite numbers"):
         Scenario.load("circle", {"robot": "ur5e", "scene.home": [0.0] * 7}).scene_config()
-    with pytest.raises(ValueError, match="scene.servo_kp: expected 6 values for the Universal Robots UR5e"):
+    with pytest.raises(ValueError, match=r"scene\.servo_kp: expected 6 values for the Universal Robots UR5e"):
         SceneConfig(robot="ur5e", servo_kp=(1.0,) * 7)
     # --set of one joint of the arm's own list.
     s = Scenario.load("circle-ur5e", {"scene.home[5]": 0.25})
@@ -184,7 +185,8 @@ def test_six_joint_bindings():
     assert chain.dof == 6 and len(chain.joint_names) == 6 and chain.lower_limits.shape == (6,)
     cfg = asmc.AsmcConfig.sawyer()
     assert cfg.dof == 7
-    with pytest.raises(ValueError, match=r"posture\.q0: the config's home posture has 7 joint angles but the chain has 6"):
+    mismatch = r"posture\.q0: the config's home posture has 7 joint angles but the chain has 6"
+    with pytest.raises(ValueError, match=mismatch):
         asmc.Asmc(chain, cfg)
     with pytest.raises(ValueError, match=r"posture\.q0: expected 6 or 7 numbers \(rad, one per joint\), got 5"):
         cfg["posture.q0"] = [0.0] * 5
@@ -206,7 +208,7 @@ def test_six_joint_bindings():
     cac_cfg["posture.q0"] = list(arm.home)
     cac = asmc.Admittance(chain, cac_cfg)
     assert cac.step(q, np.zeros(6), np.array([0.0, 0.0, -5.0, 0.0, 0.0, 0.0]), pose)[0].shape == (6,)
-    with pytest.raises(ValueError, match="posture.q0: the config's home posture has 7 joint angles"):
+    with pytest.raises(ValueError, match=mismatch):
         asmc.Admittance(chain, asmc.AdmittanceConfig.paper())
 
 
@@ -251,3 +253,21 @@ def test_the_circle_on_each_arm(name):
     assert m["status"] == "completed" and m["faults"] == [], m
     assert abs(m["fz_mean"] + 15.0) < 1.0 and m["fz_error_rms"] < 3.0, m
     assert m["tracking_rms"] < 0.002, m
+
+
+def test_a_ur5e_run_records_replays_and_renders(tmp_path):
+    """A recorded UR5e run: its log holds 6 joints and names the arm, the
+    Foxglove layout is written beside it, and the replay builds the UR5e
+    scene again (a render of 0.5 s)."""
+    import json
+
+    from asmc.sim.render import read, render
+
+    path = tmp_path / "circle-ur5e.mcap"
+    run(Scenario.load("circle-ur5e", {"duration": 2.0}), record=path)
+    assert path.with_suffix(".layout.json").is_file()
+    rp = read(path)
+    assert rp.scenario.robot == "ur5e" and rp.q.shape == (100, 6)
+    assert json.loads(path.with_suffix(".json").read_text())["status"] == "completed"
+    done = render(path, tmp_path / "clip.mp4", fps=10, size=(160, 120), start=1.0, end=1.5)
+    assert done["frames"] == 6

@@ -19,6 +19,7 @@ Example::
     qdd, diag = ctl.step(q, qd, np.array([0.0, 0.0, -10.0, 0.0, 0.0, 0.0]), pose)
 """
 
+from asmc import config_keys as _config_keys
 from asmc._core import (
     Admittance,
     AdmittanceConfig,
@@ -35,6 +36,11 @@ from asmc._core import (
     solve_hierarchy,
     with_jacobian_error,
 )
+
+# help() and IDEs show every key of the configs: the table of
+# asmc.config_keys, below what the bindings say of the class.
+AsmcConfig.__doc__ = f"{(AsmcConfig.__doc__ or '').rstrip()}\n\n{_config_keys.docstring('asmc')}"
+AdmittanceConfig.__doc__ = f"{(AdmittanceConfig.__doc__ or '').rstrip()}\n\n{_config_keys.docstring('admittance')}"
 
 __all__ = [
     "Admittance",

@@ -7,7 +7,6 @@ import numpy as np
 import numpy.typing as npt
 
 _Array = npt.NDArray[np.float64]
-
 __all__ = [
     "Admittance",
     "AdmittanceConfig",
@@ -25,114 +24,413 @@ __all__ = [
     "with_jacobian_error",
 ]
 
-class AsmcError(Exception): ...
-class ControlFault(AsmcError): ...
-class ChainError(AsmcError): ...
+class AsmcError(Exception):
+    """Base class of asmc's errors."""
+
+class ControlFault(AsmcError):
+    """A controller tick produced no command; the caller must stop the arm."""
+
+class ChainError(AsmcError):
+    """A kinematic chain could not be built from the URDF."""
 
 @final
 class Chain:
+    """A serial chain of 6 or 7 joints (its `dof`) between two links of a URDF:
+    the joint count is that of the moving joints on the path.
+
+    Frames: every base-frame quantity is in the frame of `base_link`; the
+    tool frame is that of `tip_link`, its z axis out of the tool (into the
+    surface when pressing). Units: m, rad, s. Raises ``ChainError`` on a
+    URDF it cannot use (a missing link, a branch, a floating joint, a joint
+    count other than 6 or 7)."""
+
     @staticmethod
-    def from_urdf(path: str, base: str, tip: str) -> Chain: ...
+    def from_urdf(path: str, base: str, tip: str) -> Chain:
+        """The chain from link ``base`` to link ``tip`` of the URDF file at
+        ``path`` (joint origins, axes and limits as the URDF gives them)."""
+
     @staticmethod
-    def from_urdf_string(urdf: str, base: str, tip: str) -> Chain: ...
+    def from_urdf_string(urdf: str, base: str, tip: str) -> Chain:
+        """The chain from link ``base`` to link ``tip`` of a URDF document
+        given as a string."""
+
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """Number of moving joints, n (6 or 7): the length of every joint
+        vector this chain takes or gives."""
+
     @property
-    def joint_names(self) -> list[str]: ...
+    def joint_names(self) -> list[str]:
+        """Names of the moving joints, base to tip (n strings)."""
+
     @property
-    def base_link(self) -> str: ...
+    def base_link(self) -> str:
+        """The base link: the frame of every base-frame quantity."""
+
     @property
-    def tip_link(self) -> str: ...
+    def tip_link(self) -> str:
+        """The tip link: the tool frame, z out of the tool."""
+
     @property
-    def lower_limits(self) -> _Array: ...
+    def lower_limits(self) -> _Array:
+        """Lower position limits from the URDF, rad, shape (n,)."""
+
     @property
-    def upper_limits(self) -> _Array: ...
+    def upper_limits(self) -> _Array:
+        """Upper position limits from the URDF, rad, shape (n,)."""
+
     @property
-    def velocity_limits(self) -> _Array: ...
+    def velocity_limits(self) -> _Array:
+        """Velocity limits from the URDF, rad/s, shape (n,)."""
+
     @property
-    def effort_limits(self) -> _Array: ...
-    def pose(self, q: _Array) -> tuple[_Array, _Array]: ...
-    def kinematics(self, q: _Array, qd: _Array | None = None) -> Kinematics: ...
+    def effort_limits(self) -> _Array:
+        """Effort limits from the URDF, N·m, shape (n,)."""
+
+    def pose(self, q: _Array) -> tuple[_Array, _Array]:
+        """Tool position (3,), m, in the base frame, and rotation base ← tool
+        (3, 3) (its columns are the tool axes in the base frame) at joint
+        positions ``q`` (n,), rad: the forward kinematics of eq. (1)."""
+
+    def kinematics(self, q: _Array, qd: _Array | None = None) -> Kinematics:
+        """Pose, Jacobians and J̇q̇ (eqs. 1–4) at joint positions ``q`` (n,),
+        rad, and velocities ``qd`` (n,), rad/s (zeros if omitted)."""
 
 @final
 class Kinematics:
+    """Kinematics of a chain at one state (``Chain.kinematics``), n its joint
+    count. Twists and Jacobian rows are ``[v; ω]``: linear velocity of the
+    tool frame's origin (m/s), then angular velocity (rad/s)."""
+
     @property
-    def position(self) -> _Array: ...
+    def position(self) -> _Array:
+        """Tool position, m, in the base frame, shape (3,)."""
+
     @property
-    def rotation(self) -> _Array: ...
+    def rotation(self) -> _Array:
+        """Rotation base ← tool, shape (3, 3): its columns are the tool axes in
+        the base frame."""
+
     @property
-    def rpy(self) -> _Array: ...
+    def rpy(self) -> _Array:
+        """Tool orientation ``[α β γ]``, rad, shape (3,), with
+        R = Rx(α) Ry(β) Rz(γ) (the paper's angles, eq. 4; not URDF's
+        ``rpy`` order)."""
+
     @property
-    def pose_vector(self) -> _Array: ...
+    def pose_vector(self) -> _Array:
+        """The paper's pose ``p = [x y z α β γ]``, m and rad, shape (6,): the
+        form of a controller's ``reference``."""
+
     @property
-    def jacobian_base(self) -> _Array: ...
+    def jacobian_base(self) -> _Array:
+        """Geometric Jacobian J₀ in base axes, shape (6, n), rows ``[v; ω]``:
+        m/s and rad/s per rad/s of joint rate."""
+
     @property
-    def jacobian_tool(self) -> _Array: ...
+    def jacobian_tool(self) -> _Array:
+        """Geometric Jacobian Jn in tool axes, shape (6, n), rows ``[v; ω]``:
+        m/s and rad/s per rad/s of joint rate (eq. 4)."""
+
     @property
-    def jdot_qdot_base(self) -> _Array: ...
+    def jdot_qdot_base(self) -> _Array:
+        """J̇₀ q̇ in base axes, m/s² and rad/s², shape (6,): the twist
+        acceleration at q̈ = 0."""
+
     @property
-    def jdot_qdot_tool(self) -> _Array: ...
-    def analytic_jacobian(self) -> _Array: ...
+    def jdot_qdot_tool(self) -> _Array:
+        """J̇n q̇ in tool axes, m/s² and rad/s², shape (6,) (the J̇ q̇ of eq. 3
+        in tool axes)."""
+
+    def analytic_jacobian(self) -> _Array:
+        """Analytic Jacobian J = L R Jn (eq. 4), shape (6, n): maps q̇ (rad/s)
+        to ṗ (m/s, rad/s).
+        Raises ValueError where cos β ≈ 0 (the angles' singularity)."""
 
 @final
 class Diagnostics:
+    """What a controller tick computed besides ``qdd``, for plots and logs
+    (arrays are built on access). Level-1 rows are always in the order
+    (z, α, β, x, y): the normal force, the two tilt torques, the two lateral
+    forces. n is the chain's joint count."""
+
     @property
-    def phase(self) -> str: ...
+    def phase(self) -> str:
+        """``"approach"`` (moving along the tool z axis to the surface) or
+        ``"contact"`` (the sliding-mode level 1 on)."""
+
     @property
-    def sigma(self) -> _Array: ...
+    def sigma(self) -> _Array:
+        """σ of the level-1 rows (z, α, β, x, y), shape (5,), N and N·m:
+        Fz − Fz,ref, Fα, Fβ, |Fx| − Fx,max, |Fy| − Fy,max (eqs. 27–32;
+        the last two ≤ 0 while the lateral bound holds)."""
+
     @property
-    def phi(self) -> _Array: ...
+    def phi(self) -> _Array:
+        """φ = σ + K σ̇ of the level-1 rows (eqs. 18–19), shape (5,), N and
+        N·m; the sliding surfaces (equalities φ = 0, inequalities φ ≤ 0)."""
+
     @property
-    def active(self) -> list[bool]: ...
+    def active(self) -> list[bool]:
+        """Which level-1 rows were in use this tick (5 booleans, z α β x y): an
+        inequality row only while violated (φ > 0)."""
+
     @property
-    def weights(self) -> _Array: ...
+    def weights(self) -> _Array:
+        """Weights W̄ of the level-1 rows after this tick's adaptation (eqs.
+        21–22), shape (5,), dimensionless."""
+
     @property
-    def gains(self) -> _Array: ...
+    def gains(self) -> _Array:
+        """Effective switching gains W̄ u⁺ of this tick (Fig. 3's u⁺ₓ; with the
+        reaching floor, the floored weights), shape (5,), in the units of
+        ``u_plus`` (``asmc.config_keys``)."""
+
     @property
-    def band_per_stiffness(self) -> _Array: ...
+    def band_per_stiffness(self) -> _Array:
+        """Chattering band per unit contact stiffness, Ts u⁺ W̄ (eq. 20), shape
+        (5,), m and rad: times the stiffness (N/m, N·m/rad) it is the band in
+        N and N·m."""
+
     @property
-    def rank_level1(self) -> int: ...
+    def rank_level1(self) -> int:
+        """Rank of the active level-1 rows (≤ 5)."""
+
     @property
-    def residual_level1(self) -> _Array: ...
+    def residual_level1(self) -> _Array:
+        """Level-1 residual A₁ q̈c − b₁ (eq. 7), shape (5,), in the units of
+        b₁ (those of ``gains``)."""
+
     @property
-    def residual_level2(self) -> _Array: ...
+    def residual_level2(self) -> _Array:
+        """Level-2 residual A₂ q̈c − b₂ (eq. 37), shape (6,), m/s² and rad/s²."""
+
     @property
-    def residual_level3(self) -> _Array: ...
+    def residual_level3(self) -> _Array:
+        """Level-3 residual q̈c − b₃ (eq. 38), shape (n,), rad/s²."""
+
     @property
-    def contributions(self) -> _Array: ...
+    def contributions(self) -> _Array:
+        """Each level's term of q̈c (eq. 7), shape (3, n), rad/s²: the rows sum
+        to ``qdd``."""
+
     @property
-    def pose(self) -> _Array: ...
+    def pose(self) -> _Array:
+        """Measured pose p = [x y z α β γ], m and rad, shape (6,), base frame."""
+
     @property
-    def pose_error(self) -> _Array: ...
+    def pose_error(self) -> _Array:
+        """Pose error fed to level 2, pref − p with the angles wrapped and the
+        error bounded (``tracking.max_position_error``,
+        ``tracking.max_angle_error``), m and rad, shape (6,)."""
 
 @final
 class AsmcConfig:
+    """Configuration of ``Asmc``: every field of the Rust ``asmc_core::asmc::Config``
+    by its dotted key (``config["tracking.kv"] = 4.0``), SI units (m, rad,
+    s, N, N·m), checked when set (a ``ValueError`` names the field).
+    ``AsmcConfig.sawyer()`` is the default, ``AsmcConfig.paper()`` §6.1 as
+    printed; ``to_dict()`` lists every key with its value, and the list
+    below (``asmc.config_keys``, also docs/config-keys.md) gives each key's
+    unit, meaning, equation and defaults. The presets hold
+    the Sawyer's 7-joint home posture: for another arm set
+    ``config["posture.q0"]`` to its home, one angle per joint (rad), which
+    also sets the joint count ``dof`` the config is for.
+
+    Keys (``config[key]``; unit; what it is; defaults):
+
+    - ``ts`` (s): control period Ts. Default: sawyer() 0.02, paper() 0.02.
+    - ``targets.fz_ref`` (N): normal force reference Fz,ref (< 0: pressing; the wrench is the
+      environment's on the tool), eq. (18). Default: sawyer() -15.0, paper() -15.0.
+    - ``targets.fx_max`` (N): lateral force bound Fx,max of the inequality |Fx| ≤ Fx,max, eq. (19).
+      Default: sawyer() 20.0, paper() 20.0.
+    - ``targets.fy_max`` (N): lateral force bound Fy,max, eq. (19). Default: sawyer() 20.0, paper()
+      20.0.
+    - ``targets.k`` (s): rate constants K of φ = σ + K σ̇ per level-1 row (z, α, β, x, y), eqs.
+      (27)–(33). Default: sawyer() [0.15, 0.15, 0.15, 0.15, 0.15], paper() [0.15, 0.15, 0.15, 0.15,
+      0.15].
+    - ``u_plus`` (m/s², rad/s²): switching gain u⁺ of level 1, eq. (34). Default: sawyer() 0.06,
+      paper() 0.06.
+    - ``weights`` (—): initial weights W̄ per level-1 row (z, α, β, x, y); the effective gain is W̄
+      u⁺. Default: sawyer() [0.33, 0.3, 0.3, 0.069, 0.069], paper() [0.33, 16.0, 16.0, 0.069,
+      0.069].
+    - ``max_weights`` (—): upper bounds on the adaptive weights per row (None: unbounded, the
+      paper's laws); sawyer: W̄z ≤ 1.0. Default: sawyer() [1.0, None, None, None, None], paper()
+      [None, None, None, None, None].
+    - ``gain_modes`` (—): per row {mode: adaptive, mu (1/s), window (ticks)} — ASG, eqs. (21)–(22) —
+      or {mode: fixed} — FSG. Default: sawyer() 5 × {'mode': 'adaptive', 'mu': 0.02, 'window': 1},
+      paper() 5 × {'mode': 'adaptive', 'mu': 0.02, 'window': 1}.
+    - ``tracking.kv`` (1/s): level 2 velocity gain KT,v, eq. (37). Default: sawyer() 5.0, paper()
+      5.0.
+    - ``tracking.kp`` (1/s²): level 2 position gain KT,p, eq. (37). Default: sawyer() 3.0, paper()
+      3.0.
+    - ``tracking.u_plus`` (m/s², rad/s²): level 2 switching gain u⁺T, eq. (37). Default: sawyer()
+      0.01, paper() 0.01.
+    - ``tracking.normal_rows`` (—): level 2's z, α, β rows: zero_error (the paper's A₂ = J with zero
+      error there) or masked. Default: sawyer() 'zero_error', paper() 'zero_error'.
+    - ``tracking.max_position_error`` (m): the position error fed to (37) is scaled down to this
+      length. Default: sawyer() 0.05, paper() 0.05.
+    - ``tracking.max_angle_error`` (rad): each angle error fed to (37) is clamped to ± this.
+      Default: sawyer() 0.5, paper() 0.5.
+    - ``posture.kv`` (1/s): level 3 velocity gain K3,v, eq. (38). Default: sawyer() 0.5, paper()
+      0.5.
+    - ``posture.kp`` (1/s²): level 3 position gain K3,p, eq. (38). Default: sawyer() 1.0, paper()
+      1.0.
+    - ``posture.q0`` (rad): home posture q0 (one per joint), eq. (38). Default: sawyer() [0.003,
+      -0.577, 0.002, 2.044, -0.067, 0.104, 3.382], paper() [0.003, -0.577, 0.002, 2.044, -0.067,
+      0.104, 3.382].
+    - ``tolerance`` (—): absolute tolerance on singular values in the hierarchy (7)–(8). Default:
+      sawyer() 1e-09, paper() 1e-09.
+    - ``rate_filter_hz`` (Hz): cut-off of a first-order low-pass on Ḟ (None: the paper's plain
+      backward difference). Default: sawyer() None, paper() None.
+    - ``jacobian_error`` (—): relative Jacobian error je of eq. (45), for §7.4 (0: none; |je| < 1).
+      Default: sawyer() 0.0, paper() 0.0.
+    - ``reaching_floor`` (—): margin of the reaching floor on active lateral rows (not in the paper;
+      None: the paper's law (22) alone), from condition (15). Default: sawyer() 1.5, paper() None.
+    - ``reaching_stiffness`` (N/m): lateral contact stiffness the reaching floor assumes. Default:
+      sawyer() 2000.0, paper() 2000.0.
+    - ``reaching_time`` (s): time in which the reaching floor takes a violation φ > 0 back. Default:
+      sawyer() 0.1, paper() 0.1.
+    - ``approach.enabled`` (—): start in the approach phase (else in contact). Default: sawyer()
+      True, paper() True.
+    - ``approach.speed`` (m/s): tool speed along its z axis while approaching. Default: sawyer()
+      0.005, paper() 0.005.
+    - ``approach.switch_force`` (N): switch to contact once Fz ≤ this (< 0). Default: sawyer()
+      -15.0, paper() -15.0.
+    - ``approach.gain`` (1/s): rate of the approach's velocity loop. Default: sawyer() 10.0, paper()
+      10.0.
+    - ``approach.lost_force`` (N): contact counts as lost while Fz is above this (≤ 0, above
+      switch_force). Default: sawyer() -1.0, paper() -1.0.
+    - ``approach.lost_ticks`` (ticks): after this many ticks of lost contact, approach again (0:
+      never). Default: sawyer() 10, paper() 10.
+    - ``safety.max_normal_force`` (N): stop beyond this |Fz| (Fault ForceLimit). Default: sawyer()
+      100.0, paper() 100.0.
+    - ``safety.max_lateral_force`` (N): stop beyond this |Fx|, |Fy| (Fault ForceLimit). Default:
+      sawyer() 50.0, paper() 50.0.
+    - ``safety.max_torque`` (N·m): stop beyond this |Fα|, |Fβ|, |Fγ| (Fault ForceLimit). Default:
+      sawyer() 3.0, paper() 3.0.
+    - ``safety.max_pull`` (N): stop when Fz pulls beyond this (> 0): a surface only pushes (Fault
+      Pull). Default: sawyer() 5.0, paper() 5.0.
+    - ``safety.min_singular_value`` (units of A₁): stop when the active level-1 rows' smallest
+      singular value falls below (Fault Singular, §4.6.2). Default: sawyer() 1e-06, paper() 1e-06.
+    - ``safety.frozen_ticks`` (ticks): stop after this many bit-identical wrenches in a row (Fault
+      Frozen; 0: off). Default: sawyer() 10, paper() 10.
+    - ``safety.max_active_work`` (J): stop when the contact does more work than this on the tool
+      along tool x, y (a flipped Fx, Fy; Fault ActiveWork; None: off). Default: sawyer() 1.0,
+      paper() 1.0.
+    - ``safety.max_active_work_torque`` (J): the same about tool x, y (a flipped Fα, Fβ; None: off).
+      Default: sawyer() 0.1, paper() 0.1.
+    - ``safety.work_time`` (s): forgetting time of the contact-work sums. Default: sawyer() 30.0,
+      paper() 30.0.
+    - ``safety.joint_limit_margin`` (rad or m): stop this far inside a joint's URDF limits (Fault
+      JointLimit; None: off). Default: sawyer() 0.01, paper() 0.01."""
+
     @staticmethod
-    def paper() -> AsmcConfig: ...
+    def paper() -> AsmcConfig:
+        """§6.1 as printed (orientation weights 16: unstable in simulation;
+        the paper's inequality law, no reaching floor)."""
+
     @staticmethod
-    def sawyer() -> AsmcConfig: ...
+    def sawyer() -> AsmcConfig:
+        """§6.1 with orientation weights 0.3, the reaching floor at margin 1.5
+        (``reaching_floor``), which keeps |Fx|, |Fy| within their limits
+        over obstacles, and W̄z bounded at 1.0 (``max_weights``: a 10 N
+        chattering band on the 8600 N/m plate); the default. Set
+        ``reaching_floor = None`` and ``max_weights = [None] * 5`` for the
+        paper's laws (21)–(22) alone."""
+
     @staticmethod
-    def from_dict(d: dict[str, Any]) -> AsmcConfig: ...
-    def to_dict(self) -> dict[str, Any]: ...
+    def from_dict(d: dict[str, Any]) -> AsmcConfig:
+        """The defaults with the entries of a (nested) dict applied;
+        unknown keys and bad values raise ValueError naming them."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every field as a nested dict of plain Python values."""
+
     def __getitem__(self, key: str, /) -> Any: ...
     def __setitem__(self, key: str, value: Any, /) -> None: ...
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """Joint count n the config is for: the length of ``posture.q0``."""
 
 @final
 class AdmittanceConfig:
+    """Configuration of ``Admittance`` (the Rust
+    ``asmc_core::admittance::AdmittanceConfig``) by dotted key, SI units,
+    torques in N·m, checked when set. ``AdmittanceConfig.paper()`` is §7.1;
+    ``to_dict()`` lists every key with its value and the list below
+    (``asmc.config_keys``) describes each. As for
+    ``AsmcConfig``, ``config["posture.q0"]`` (rad, one per joint) sets the
+    joint count ``dof``; the preset is the Sawyer's (7).
+
+    Keys (``config[key]``; unit; what it is; defaults):
+
+    - ``ts`` (s): control period Ts. Default: paper() 0.02.
+    - ``fz_ref`` (N): normal force reference Fz,ref (< 0: pressing), eq. (43). Default: paper()
+      -15.0.
+    - ``md`` (kg, kg·m²): desired inertia Md (diagonal, tool axes x y z α β γ), eq. (39). Default:
+      paper() [37.0, 37.0, 48.0, 1.0, 1.0, 1.0].
+    - ``cd`` (N·s/m, N·m·s/rad): desired damping Cd (diagonal), eq. (39). Default: paper() [187.0,
+      187.0, 240.0, 5.0, 5.0, 5.0].
+    - ``kd`` (N/m, N·m/rad): desired stiffness Kd (diagonal; 0 on z, α, β), eqs. (39)–(40). Default:
+      paper() [250.0, 250.0, 0.0, 0.0, 0.0, 0.5].
+    - ``ignore_lateral_forces`` (—): §7.3: ignore Fx, Fy (pure position control in x, y). Default:
+      paper() False.
+    - ``posture.kv`` (1/s): level 3 velocity gain K3,v, eq. (38). Default: paper() 0.5.
+    - ``posture.kp`` (1/s²): level 3 position gain K3,p, eq. (38). Default: paper() 1.0.
+    - ``posture.q0`` (rad): home posture q0 (one per joint), eq. (38). Default: paper() [0.003,
+      -0.577, 0.002, 2.044, -0.067, 0.104, 3.382].
+    - ``tolerance`` (—): absolute tolerance on singular values in the hierarchy (7)–(8). Default:
+      paper() 1e-09.
+    - ``jacobian_error`` (—): relative Jacobian error je of eq. (45), for §7.4 (0: none; |je| < 1).
+      Default: paper() 0.0.
+    - ``safety.max_normal_force`` (N): stop beyond this |Fz| (Fault ForceLimit). Default: paper()
+      100.0.
+    - ``safety.max_lateral_force`` (N): stop beyond this |Fx|, |Fy| (Fault ForceLimit). Default:
+      paper() 50.0.
+    - ``safety.max_torque`` (N·m): stop beyond this |Fα|, |Fβ|, |Fγ| (Fault ForceLimit). Default:
+      paper() 3.0.
+    - ``safety.max_pull`` (N): stop when Fz pulls beyond this (> 0): a surface only pushes (Fault
+      Pull). Default: paper() 5.0.
+    - ``safety.min_singular_value`` (units of A₁): stop when the active level-1 rows' smallest
+      singular value falls below (Fault Singular, §4.6.2). Default: paper() 1e-06.
+    - ``safety.frozen_ticks`` (ticks): stop after this many bit-identical wrenches in a row (Fault
+      Frozen; 0: off). Default: paper() 10.
+    - ``safety.max_active_work`` (J): stop when the contact does more work than this on the tool
+      along tool x, y (a flipped Fx, Fy; Fault ActiveWork; None: off). Default: paper() 1.0.
+    - ``safety.max_active_work_torque`` (J): the same about tool x, y (a flipped Fα, Fβ; None: off).
+      Default: paper() 0.1.
+    - ``safety.work_time`` (s): forgetting time of the contact-work sums. Default: paper() 30.0.
+    - ``safety.joint_limit_margin`` (rad or m): stop this far inside a joint's URDF limits (Fault
+      JointLimit; None: off). Default: paper() 0.01.
+    - ``lateral_limits`` (N): Fx,max, Fy,max for the reported σ only (runs compare with the ASMC's).
+      Default: paper() [20.0, 20.0]."""
+
     @staticmethod
-    def paper() -> AdmittanceConfig: ...
+    def paper() -> AdmittanceConfig:
+        """§7.1."""
+
     @staticmethod
-    def from_dict(d: dict[str, Any]) -> AdmittanceConfig: ...
-    def to_dict(self) -> dict[str, Any]: ...
+    def from_dict(d: dict[str, Any]) -> AdmittanceConfig:
+        """The defaults with the entries of a (nested) dict applied;
+        unknown keys and bad values raise ValueError naming them."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every field as a nested dict of plain Python values."""
+
     def __getitem__(self, key: str, /) -> Any: ...
     def __setitem__(self, key: str, value: Any, /) -> None: ...
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """Joint count n the config is for: the length of ``posture.q0``."""
 
 @final
 class Asmc:
+    """The ASMC controller (paper §3–4) for a chain of 6 or 7 joints:
+    level 1 holds Fz = Fz,ref and Fα = Fβ = 0 and bounds |Fx|, |Fy| with
+    adaptive sliding-mode rows, level 2 tracks the reference, level 3
+    keeps the home posture ``posture.q0``; ``Asmc(chain, config)``."""
+
     def __new__(cls, chain: Chain, config: AsmcConfig) -> Asmc: ...
     def step(
         self,
@@ -142,17 +440,45 @@ class Asmc:
         reference: _Array,
         reference_velocity: _Array | None = None,
         reference_acceleration: _Array | None = None,
-    ) -> tuple[_Array, Diagnostics]: ...
-    def reset(self) -> None: ...
+    ) -> tuple[_Array, Diagnostics]:
+        """One tick (``config["ts"]`` apart): returns ``(qdd, diagnostics)``,
+        ``qdd`` the commanded joint accelerations q̈c (n,), rad/s²,
+        to be integrated once into the velocity command.
+
+        ``q`` (n,) rad and ``qd`` (n,) rad/s: the measured joint
+        state. ``wrench`` (6,): ``[Fx Fy Fz Fα Fβ Fγ]`` that the
+        environment exerts on the tool, in tool axes at the tool
+        frame's origin, N and N·m (pressing gives Fz < 0).
+        ``reference`` (6,): the pose ``[x y z α β γ]`` to track, m and
+        rad, base frame; with ``reference_velocity`` and
+        ``reference_acceleration`` (6,) both given, a trajectory
+        with feed-forward (eq. 37). Arrays are float64.
+
+        Raises ControlFault when the tick gives no command (stop
+        the arm: see docs/safety.md) and ValueError on a bad
+        argument (wrong shape or dtype, NaN), naming it."""
+
+    def reset(self) -> None:
+        """Start over: histories (rates, the fault checks); the ASMC
+        also resets its weights and goes back to the approach phase."""
+
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """Joint count n of the chain it controls."""
+
     @property
-    def phase(self) -> str: ...
+    def phase(self) -> str:
+        """``"approach"`` or ``"contact"`` (see ``Diagnostics.phase``)."""
+
     @property
-    def config(self) -> AsmcConfig: ...
+    def config(self) -> AsmcConfig:
+        """A copy of the configuration."""
 
 @final
 class Admittance:
+    """The admittance baseline (paper §5, eqs. 39–44) for a chain of 6 or 7
+    joints; ``Admittance(chain, config)``."""
+
     def __new__(cls, chain: Chain, config: AdmittanceConfig) -> Admittance: ...
     def step(
         self,
@@ -162,18 +488,47 @@ class Admittance:
         reference: _Array,
         reference_velocity: _Array | None = None,
         reference_acceleration: _Array | None = None,
-    ) -> tuple[_Array, Diagnostics]: ...
-    def reset(self) -> None: ...
+    ) -> tuple[_Array, Diagnostics]:
+        """One tick (``config["ts"]`` apart): returns ``(qdd, diagnostics)``,
+        ``qdd`` the commanded joint accelerations q̈c (n,), rad/s²,
+        to be integrated once into the velocity command.
+
+        ``q`` (n,) rad and ``qd`` (n,) rad/s: the measured joint
+        state. ``wrench`` (6,): ``[Fx Fy Fz Fα Fβ Fγ]`` that the
+        environment exerts on the tool, in tool axes at the tool
+        frame's origin, N and N·m (pressing gives Fz < 0).
+        ``reference`` (6,): the pose ``[x y z α β γ]`` to track, m and
+        rad, base frame; with ``reference_velocity`` and
+        ``reference_acceleration`` (6,) both given, a trajectory
+        with feed-forward (eq. 37). Arrays are float64.
+
+        Raises ControlFault when the tick gives no command (stop
+        the arm: see docs/safety.md) and ValueError on a bad
+        argument (wrong shape or dtype, NaN), naming it."""
+
+    def reset(self) -> None:
+        """Start over: histories (rates, the fault checks); the ASMC
+        also resets its weights and goes back to the approach phase."""
+
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """Joint count n of the chain it controls."""
 
 @final
 class Recorder:
+    """Records a run to an MCAP file that Foxglove opens (topics in the Rust
+    docs of `asmc-mcap`); chunks are closed every second of log time, so a
+    killed run still leaves a readable file. Encoding, compression and I/O
+    run on a writer thread (`asmc_mcap::BackgroundRecorder`): a call only
+    copies its data into a queue. Use as a context manager."""
+
     def __new__(
         cls, path: str, metadata: dict[str, str] | None = None, chain: Chain | None = None, dof: int | None = None
     ) -> Recorder: ...
     @property
-    def dof(self) -> int: ...
+    def dof(self) -> int:
+        """Joint count n of the ticks it records."""
+
     def record(
         self,
         time: float,
@@ -184,21 +539,66 @@ class Recorder:
         wrench: _Array,
         reference: _Array,
         diagnostics: Diagnostics,
-    ) -> None: ...
+    ) -> None:
+        """Record one tick at ``time`` (s of robot or simulation time, ≥ 0):
+        joint positions ``q`` (rad), velocities ``qd`` (rad/s), the commanded
+        acceleration ``qdd`` (rad/s²) and velocity ``qd_command`` (rad/s),
+        each (n,); the ``wrench`` (6,) the controller read and its
+        ``reference`` pose (6,), as for ``Asmc.step``; and that tick's
+        ``diagnostics``."""
+
     def scene(
         self, time: float, boxes: list[tuple[str, _Array, _Array, _Array, tuple[float, float, float, float]]]
-    ) -> None: ...
-    def targets(self, time: float, fz_ref: float, fx_max: float, fy_max: float) -> None: ...
-    def raw_wrench(self, time: float, wrench: _Array) -> None: ...
-    def raw_wrenches(self, time: float, dt: float, wrenches: _Array) -> None: ...
-    def log(self, time: float, level: str, message: str) -> None: ...
-    def set_flush_interval(self, seconds: float) -> None: ...
-    def close(self) -> None: ...
+    ) -> None:
+        """``/scene`` at ``time`` (s): boxes as ``(id, position (3,) m,
+        rotation (3, 3), size (3,) m (full edge lengths), rgba (4 floats in
+        0–1))`` in the base frame."""
+
+    def targets(self, time: float, fz_ref: float, fx_max: float, fy_max: float) -> None:
+        """``/asmc/targets`` at ``time`` (s): ``Fz,ref`` and the lateral limits
+        (N) the run holds the wrench to (also ``fx_min = −fx_max``,
+        ``fy_min = −fy_max``), for plots beside ``/wrench``."""
+
+    def raw_wrench(self, time: float, wrench: _Array) -> None:
+        """``/ft_sensor/raw`` at ``time`` (s): a raw wrench reading (6,), N and
+        N·m, in the sensor's convention."""
+
+    def raw_wrenches(self, time: float, dt: float, wrenches: _Array) -> None:
+        """``/ft_sensor/raw`` for several readings at once: row ``i`` of
+        ``wrenches`` (k, 6) at ``time + i dt`` (s), e.g. every physics step
+        of one tick."""
+
+    def log(self, time: float, level: str, message: str) -> None:
+        """A ``/log`` message at ``time`` (s); ``level`` is "debug", "info",
+        "warning" or "error"."""
+
+    def set_flush_interval(self, seconds: float) -> None:
+        """Close a chunk at least every ``seconds`` of log time (default 1 s):
+        what a killed run can lose."""
+
+    def close(self) -> None:
+        """Write the summary and close the file (again: no-op)."""
+
     def __enter__(self) -> Recorder: ...
     def __exit__(self, *_args: object) -> bool: ...
 
-def pseudo_inverse(a: _Array, tolerance: float = 1e-09) -> tuple[_Array, int]: ...
+def pseudo_inverse(a: _Array, tolerance: float = 1e-09) -> tuple[_Array, int]:
+    """Moore–Penrose pseudoinverse of ``a``, shape (m, n) with n = 6 or 7
+    joints and 1 ≤ m ≤ 8 (or its transpose), with singular values ≤
+    ``tolerance`` (absolute; default 1e-9, the hierarchy's) dropped. Returns
+    ``(a_pinv, rank)``, ``a_pinv`` of the transposed shape."""
+
 def solve_hierarchy(
     tasks: list[tuple[_Array, _Array] | tuple[_Array, _Array, list[bool]]], tolerance: float = 1e-09
-) -> tuple[_Array, list[int]]: ...
-def with_jacobian_error(jn: _Array, je: float) -> _Array: ...
+) -> tuple[_Array, list[int]]:
+    """The task-priority hierarchy (7)–(8): ``tasks`` is a list of ``(A, b)``
+    or ``(A, b, active)`` from the highest priority down, ``A`` of shape
+    (m, n) with n = 6 or 7 joints (the same for every task) and m ≤ 8,
+    ``b`` of shape (m,), ``active`` m booleans (inactive rows count as zero
+    rows); ``tolerance`` as in ``pseudo_inverse``. Returns ``(qdd, ranks)``:
+    the solution (n,) and each level's rank."""
+
+def with_jacobian_error(jn: _Array, je: float) -> _Array:
+    """``Jn + je S ∘ |Jn|``, eq. (45): the tool Jacobian ``jn`` (6, n), n = 6
+    or 7, with a relative error ``je`` (dimensionless, finite) in the fixed
+    sign pattern S, as the §7.4 experiment gives the controller."""

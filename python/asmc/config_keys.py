@@ -148,6 +148,26 @@ def table(kind: str = "asmc") -> list[dict[str, Any]]:
     return rows
 
 
+def docstring(kind: str = "asmc") -> str:
+    """The keys as plain text for the config class's ``__doc__`` (what
+    ``help()`` and IDEs show): one entry per key with its unit, meaning and
+    each preset's default."""
+    import textwrap
+
+    out = ["Keys (``config[key]``; unit; what it is; defaults):", ""]
+    for r in table(kind):
+        presets = ", ".join(f"{p}() {_short(r[p])}" for p in r if p not in ("key", "unit", "meaning"))
+        entry = f"- ``{r['key']}`` ({r['unit']}): {r['meaning']}. Default: {presets}."
+        out += textwrap.wrap(entry, width=96, subsequent_indent="  ", break_long_words=False, break_on_hyphens=False)
+    return "\n".join(out)
+
+
+def _short(v: Any) -> str:
+    if isinstance(v, list) and v and all(x == v[0] for x in v) and isinstance(v[0], dict):
+        return f"{len(v)} × {v[0]}"
+    return repr(v)
+
+
 def markdown() -> str:
     """Both tables as Markdown (``docs/config-keys.md``)."""
 

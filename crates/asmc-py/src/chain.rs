@@ -220,14 +220,15 @@ impl Kinematics {
         each!(&self.inner, AnyKinematics, k => vector_out(py, &k.pose_vector()))
     }
 
-    /// Geometric Jacobian J₀ in base axes, shape (6, n), rows ``[v; ω]``.
+    /// Geometric Jacobian J₀ in base axes, shape (6, n), rows ``[v; ω]``:
+    /// m/s and rad/s per rad/s of joint rate.
     #[getter]
     fn jacobian_base<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         each!(&self.inner, AnyKinematics, k => matrix_out(py, &k.jacobian_base))
     }
 
-    /// Geometric Jacobian Jn in tool axes, shape (6, n), rows ``[v; ω]``
-    /// (eq. 4).
+    /// Geometric Jacobian Jn in tool axes, shape (6, n), rows ``[v; ω]``:
+    /// m/s and rad/s per rad/s of joint rate (eq. 4).
     #[getter]
     fn jacobian_tool<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         each!(&self.inner, AnyKinematics, k => matrix_out(py, &k.jacobian_tool))
@@ -247,7 +248,8 @@ impl Kinematics {
         each!(&self.inner, AnyKinematics, k => vector_out(py, &k.jdot_qdot_tool))
     }
 
-    /// Analytic Jacobian J = L R Jn (eq. 4), shape (6, n): maps q̇ to ṗ.
+    /// Analytic Jacobian J = L R Jn (eq. 4), shape (6, n): maps q̇ (rad/s)
+    /// to ṗ (m/s, rad/s).
     /// Raises ValueError where cos β ≈ 0 (the angles' singularity).
     fn analytic_jacobian<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         each!(&self.inner, AnyKinematics, k => k

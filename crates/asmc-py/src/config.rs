@@ -271,9 +271,9 @@ fn gain_modes(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[GainMode; 5]> {
 /// by its dotted key (``config["tracking.kv"] = 4.0``), SI units (m, rad,
 /// s, N, N·m), checked when set (a ``ValueError`` names the field).
 /// ``AsmcConfig.sawyer()`` is the default, ``AsmcConfig.paper()`` §6.1 as
-/// printed; ``to_dict()`` lists every key with its value, and
-/// ``asmc.config_keys.describe("asmc")`` gives each key's unit, meaning,
-/// equation and defaults (also in docs/config-keys.md). The presets hold
+/// printed; ``to_dict()`` lists every key with its value, and the list
+/// below (``asmc.config_keys``, also docs/config-keys.md) gives each key's
+/// unit, meaning, equation and defaults. The presets hold
 /// the Sawyer's 7-joint home posture: for another arm set
 /// ``config["posture.q0"]`` to its home, one angle per joint (rad), which
 /// also sets the joint count ``dof`` the config is for.
@@ -407,8 +407,8 @@ impl AsmcConfig {
 /// Configuration of ``Admittance`` (the Rust
 /// ``asmc_core::admittance::AdmittanceConfig``) by dotted key, SI units,
 /// torques in N·m, checked when set. ``AdmittanceConfig.paper()`` is §7.1;
-/// ``to_dict()`` lists every key with its value and
-/// ``asmc.config_keys.describe("admittance")`` describes each. As for
+/// ``to_dict()`` lists every key with its value and the list below
+/// (``asmc.config_keys``) describes each. As for
 /// ``AsmcConfig``, ``config["posture.q0"]`` (rad, one per joint) sets the
 /// joint count ``dof``; the preset is the Sawyer's (7).
 #[pyclass(module = "asmc._core")]

@@ -94,7 +94,8 @@ impl Diagnostics {
         each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.weights))
     }
     /// Effective switching gains W̄ u⁺ of this tick (Fig. 3's u⁺ₓ; with the
-    /// reaching floor, the floored weights), shape (5,), m/s² and rad/s².
+    /// reaching floor, the floored weights), shape (5,), in the units of
+    /// ``u_plus`` (``asmc.config_keys``).
     #[getter]
     fn gains<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.gains))
@@ -111,7 +112,8 @@ impl Diagnostics {
     fn rank_level1(&self) -> usize {
         each!(&self.inner, AnyDiagnostics, d => d.rank_level1)
     }
-    /// Level-1 residual A₁ q̈c − b₁ (eq. 7), shape (5,).
+    /// Level-1 residual A₁ q̈c − b₁ (eq. 7), shape (5,), in the units of
+    /// b₁ (those of ``gains``).
     #[getter]
     fn residual_level1<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         each!(&self.inner, AnyDiagnostics, d => vector_out(py, &d.residual_level1))
