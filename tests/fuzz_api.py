@@ -27,9 +27,13 @@ import numpy as np
 import asmc
 
 URDF = (Path(__file__).resolve().parents[1] / "urdf" / "sawyer.urdf").read_text()
+#: A 6-joint arm too: the bindings pick the joint count from the URDF.
+UR5E = (Path(__file__).resolve().parents[1] / "urdf" / "ur5e.urdf").read_text()
+UR5E_HOME = [0.0, -1.5707963267948966, 1.5707963267948966, -1.5707963267948966, -1.5707963267948966, 0.0]
 #: What a call may raise: typed errors, each naming what was wrong.
 TYPED = (ValueError, TypeError, KeyError, OverflowError, asmc.AsmcError)
 _CHAIN = asmc.Chain.from_urdf_string(URDF, "right_arm_base_link", "tool_tip")
+_CHAIN6 = asmc.Chain.from_urdf_string(UR5E, "base", "tool_tip")
 _TMP = Path(tempfile.mkdtemp(prefix="asmc-fuzz-"))
 
 
@@ -133,20 +137,24 @@ def _keys(cfg: asmc.AsmcConfig | asmc.AdmittanceConfig) -> list[str]:
     return [*out, "nope", "safety", "posture.q0.x", ""]
 
 
-def _check_tick(qdd: np.ndarray, diag: asmc.Diagnostics) -> None:
-    assert qdd.shape == (7,) and qdd.dtype == np.float64
+def _check_tick(qdd: np.ndarray, diag: asmc.Diagnostics, dof: int) -> None:
+    assert qdd.shape == (dof,) and qdd.dtype == np.float64
     assert np.isfinite(qdd).all(), f"a non-finite command: {qdd}"
     assert diag.phase in ("approach", "contact") and len(diag.active) == 5
     _ = (diag.sigma, diag.weights, diag.residual_level1, diag.contributions, diag.pose_error)
 
 
-def _controller(b: Bytes) -> asmc.Asmc | asmc.Admittance:
+def _controller(b: Bytes) -> tuple[asmc.Asmc | asmc.Admittance, asmc.Chain]:
     smc = b.byte() & 1
     cfg = (
         (asmc.AsmcConfig.sawyer() if b.byte() & 1 else asmc.AsmcConfig.paper())
         if smc
         else asmc.AdmittanceConfig.paper()
     )
+    chain = _CHAIN
+    if b.byte() > 170:  # a third of the inputs: the 6-joint UR5e
+        chain = _CHAIN6
+        cfg["posture.q0"] = UR5E_HOME
     keys = _keys(cfg)
     edits = b.byte() % 5 if b.byte() > 180 else 0  # most inputs tick a valid controller
     for _ in range(edits):
@@ -156,20 +164,19 @@ def _controller(b: Bytes) -> asmc.Asmc | asmc.Admittance:
             pass
     if b.byte() == 255:
         cfg = type(cfg).from_dict(cfg.to_dict())  # round trip
-    return asmc.Asmc(_CHAIN, cfg) if smc else asmc.Admittance(_CHAIN, cfg)
+    # An edit of posture.q0 may have changed the joint count: a ValueError.
+    return (asmc.Asmc(chain, cfg) if smc else asmc.Admittance(chain, cfg)), chain
 
 
 def _ticks(b: Bytes) -> None:
-    ctl = _controller(b)
-    q0 = np.array(
-        ctl.config["posture.q0"] if isinstance(ctl, asmc.Asmc) else asmc.AdmittanceConfig.paper()["posture.q0"]
-    )
-    pose = _CHAIN.kinematics(q0).pose_vector
+    ctl, chain = _controller(b)
+    q0 = np.array(UR5E_HOME if chain.dof == 6 else asmc.AsmcConfig.sawyer()["posture.q0"])
+    pose = chain.kinematics(q0).pose_vector
     for _ in range(60):
         if not b.more():
             return
-        q = b.array(7, q0, 0.5)
-        qd = b.array(7, 0.0, 1.0)
+        q = b.array(chain.dof, q0, 0.5)
+        qd = b.array(chain.dof, 0.0, 1.0)
         w = b.array(6, [0.0, 0.0, -15.0, 0.0, 0.0, 0.0], 10.0)
         p = b.array(6, pose, 0.05)
         extra = [b.array(6, 0.0, 0.2), b.array(6, 0.0, 2.0)] if b.byte() > 200 else []
@@ -177,21 +184,31 @@ def _ticks(b: Bytes) -> None:
             qdd, diag = ctl.step(q, qd, w, p, *extra)
         except TYPED:
             continue
-        _check_tick(qdd, diag)
+        _check_tick(qdd, diag, chain.dof)
         if b.byte() == 254:
             ctl.reset()
 
 
 def _urdf(b: Bytes) -> None:
-    text = URDF
+    text = b.pick([URDF, URDF, UR5E])
     for _ in range(b.byte() % 4):
         at = (b.byte() * 256 + b.byte()) % len(text)
         text = text[:at] + b.text() + text[at + b.byte() % 40 :]
     if b.byte() > 250:
         text = b.text()
-    base, tip = b.pick([("right_arm_base_link", "tool_tip"), ("right_l0", "right_hand"), ("x", "tool_tip"), ("", "")])
+    base, tip = b.pick(
+        [
+            ("right_arm_base_link", "tool_tip"),
+            ("right_l0", "right_hand"),
+            ("base", "tool_tip"),
+            ("shoulder_link", "flange"),
+            ("x", "tool_tip"),
+            ("", ""),
+        ]
+    )
     chain = asmc.Chain.from_urdf_string(text, base, tip)
-    k = chain.kinematics(b.array(7, 0.0, 3.0), b.array(7, 0.0, 1.0) if b.byte() & 1 else None)
+    n = b.pick([chain.dof, chain.dof, chain.dof, 6 if chain.dof == 7 else 7])  # sometimes the other count
+    k = chain.kinematics(b.array(n, 0.0, 3.0), b.array(n, 0.0, 1.0) if b.byte() & 1 else None)
     _ = (k.position, k.rotation, k.jacobian_tool, k.jdot_qdot_base)
 
 
@@ -200,12 +217,13 @@ def _linear_algebra(b: Bytes) -> None:
     a = np.array([[b.number(0.0, 2.0) for _ in range(cols)] for _ in range(rows)])
     p, rank = asmc.pseudo_inverse(a, b.number(1e-9, 1e-8))
     assert p.shape == (cols, rows) and 0 <= rank <= min(rows, cols)
-    row = b.array(7, 0.0, 1.0)  # any of array()'s variants, as a one-row task
+    n = b.pick([6, 7])
+    row = b.array(n, 0.0, 1.0)  # any of array()'s variants, as a one-row task
     if isinstance(row, np.ndarray) and row.ndim == 1:
         row = row.reshape(1, -1)
     tasks = [(row if b.byte() < 250 else a, b.array(1, 0.0, 1.0))]
     asmc.solve_hierarchy(tasks, 1e-9)
-    asmc.with_jacobian_error(np.ones((6, 7)) * b.number(), b.number(0.0, 0.5))
+    asmc.with_jacobian_error(np.ones((6, n)) * b.number(), b.number(0.0, 0.5))
 
 
 def _recording(b: Bytes) -> None:

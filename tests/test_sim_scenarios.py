@@ -24,7 +24,8 @@ def test_every_shipped_scenario_loads_and_every_experiment_has_one():
     found = set()
     for name in names():
         s = Scenario.load(name)
-        assert s.description and (s.paper or name.startswith("fault-")), name
+        # A paper section on the paper's arm; none on a fault or another arm (not the paper's experiment).
+        assert s.description and bool(s.paper) == (s.robot == "sawyer" and not name.startswith("fault-")), name
         s.controller_config()  # builds
         found.add(s.paper)
     assert found >= PAPER, PAPER - found

@@ -1,7 +1,8 @@
-"""MuJoCo simulation of the Sawyer surface-contact task.
+"""MuJoCo simulation of the surface-contact task, on the paper's Sawyer or
+another arm (:mod:`asmc.sim.arms`: Franka Panda, UR5e, Kinova Gen3).
 
-Built at run time from the project's ``urdf/sawyer.urdf``: no model is
-downloaded. The scene (:mod:`asmc.sim.scene`), its events
+Built at run time from the project's URDFs (``urdf/``): no model is
+downloaded. The arms (:mod:`asmc.sim.arms`), the scene (:mod:`asmc.sim.scene`), its events
 (:mod:`asmc.sim.events`), experiments as TOML files
 (:mod:`asmc.sim.scenario`), closed-loop runs (:mod:`asmc.sim.runner`), their
 metrics (:mod:`asmc.sim.metrics`), sweeps over many runs

@@ -159,10 +159,10 @@ def _list() -> int:
     rows = []
     for name in names():
         s = Scenario.load(name)
-        rows.append((name, s.paper, s.controller, f"{s.duration:g} s", s.description))
-    width = [max(len(r[i]) for r in rows) for i in range(4)]
+        rows.append((name, s.paper, s.controller, s.robot, f"{s.duration:g} s", s.description))
+    width = [max(len(r[i]) for r in rows) for i in range(5)]
     for r in rows:
-        print("  ".join(c.ljust(w) for c, w in zip(r[:4], width, strict=True)) + "  " + r[4])
+        print("  ".join(c.ljust(w) for c, w in zip(r[:5], width, strict=True)) + "  " + r[5])
     return 0
 
 

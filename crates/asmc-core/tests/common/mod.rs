@@ -32,6 +32,14 @@ pub fn sawyer() -> Chain<7> {
     Chain::from_urdf_file(SAWYER_URDF, "right_arm_base_link", "tool_tip").expect("sawyer.urdf")
 }
 
+/// The project's UR5e URDF (6 joints, written by `urdf/generate.py`).
+pub const UR5E_URDF: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/ur5e.urdf");
+
+/// The UR5e chain `base → tool_tip`.
+pub fn ur5e() -> Chain<6> {
+    Chain::from_urdf_file(UR5E_URDF, "base", "tool_tip").expect("ur5e.urdf")
+}
+
 /// A CSV fixture as its header and rows of fields.
 pub fn read_csv(name: &str) -> (Vec<String>, Vec<Vec<String>>) {
     let path = format!("{FIXTURES}/{name}");

@@ -1,5 +1,5 @@
-//! The simple plant of the controller tests: the Sawyer chain as a double
-//! integrator (`q̈ = q̈c`, semi-implicit Euler at the control period) with
+//! The simple plant of the controller tests: a chain (the Sawyer's, or any
+//! other) as a double integrator (`q̈ = q̈c`, semi-implicit Euler at the control period) with
 //! its tool on a linear spring surface, and optionally a spring wall.
 
 use asmc_core::asmc::{Fault, Input, Output, Phase};
@@ -14,7 +14,12 @@ pub const TILT_STIFFNESS: f64 = 27.0;
 /// The wrench of a plane surface (upward normal, at `height` in the base
 /// frame) on the tool, in tool axes: normal force `stiffness · depth`, a
 /// torque turning the tool axis back to the normal, no friction.
-pub fn surface_wrench(k: &Kinematics<7>, height: f64, stiffness: f64, k_rot: f64) -> Vector6<f64> {
+pub fn surface_wrench<const N: usize>(
+    k: &Kinematics<N>,
+    height: f64,
+    stiffness: f64,
+    k_rot: f64,
+) -> Vector6<f64> {
     let r = k.pose.rotation.matrix();
     let depth = height - k.pose.position.z;
     if depth <= 0.0 {
@@ -74,15 +79,15 @@ impl Trace {
 }
 
 /// Runs `step` (a controller's tick) on the plant from `q0` at rest.
-pub fn simulate(
-    chain: &Chain<7>,
-    q0: SVector<f64, 7>,
+pub fn simulate<const N: usize>(
+    chain: &Chain<N>,
+    q0: SVector<f64, N>,
     ts: f64,
     seconds: f64,
     scene: &Scene,
-    mut step: impl FnMut(&Input<7>) -> Result<Output<7>, Fault>,
+    mut step: impl FnMut(&Input<N>) -> Result<Output<N>, Fault>,
 ) -> Trace {
-    let (mut q, mut qd) = (q0, SVector::<f64, 7>::zeros());
+    let (mut q, mut qd) = (q0, SVector::<f64, N>::zeros());
     let k0 = chain.kinematics(&q, &qd).expect("kinematics");
     let p0 = k0.pose_vector();
     let height = k0.pose.position.z + scene.height_offset;
