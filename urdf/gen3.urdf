@@ -259,7 +259,8 @@
     <origin xyz="0 0 -0.1674" rpy="3.14159265359 0 0"/>
   </joint>
   <link name="end_effector_link"/>
-  <!-- wrist force/torque sensor (Nano25-like), as on sawyer.urdf; frame on its tool-side face -->
+
+  <!-- wrist force/torque sensor (Nano25-like); frame on its tool-side face -->
   <joint name="ft_sensor_mount" type="fixed">
     <parent link="end_effector_link"/>
     <child link="ft_sensor"/>

@@ -130,62 +130,17 @@ def inertial(mass: float, com: np.ndarray, length: float, radius: float) -> str:
     )
 
 
-TOOL = """
-  <!-- wrist force/torque sensor (Nano25-like), as on sawyer.urdf; frame on its tool-side face -->
-  <joint name="ft_sensor_mount" type="fixed">
-    <parent link="{flange}"/>
-    <child link="ft_sensor"/>
-    <origin xyz="0 0 0.0216" rpy="0 0 0"/>
-  </joint>
-  <link name="ft_sensor">
-    <inertial>
-      <origin xyz="0 0 -0.0108" rpy="0 0 0"/>
-      <mass value="0.0634"/>
-      <inertia ixx="4.942e-06" ixy="0" ixz="0" iyy="4.942e-06" iyz="0" izz="4.953e-06"/>
-    </inertial>
-    <visual>
-      <origin xyz="0 0 -0.0108" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0125" length="0.0216"/></geometry>
-      <material name="sensor"/>
-    </visual>
-    <collision>
-      <origin xyz="0 0 -0.0108" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.0125" length="0.0216"/></geometry>
-    </collision>
-  </link>
-
-  <!-- the contact tool: aluminium prism 43 x 43 x 10 mm -->
-  <joint name="tool_mount" type="fixed">
-    <parent link="ft_sensor"/>
-    <child link="tool"/>
-    <origin xyz="0 0 0" rpy="0 0 0"/>
-  </joint>
-  <link name="tool">
-    <inertial>
-      <origin xyz="0 0 0.005" rpy="0 0 0"/>
-      <mass value="0.0499"/>
-      <inertia ixx="8.105e-06" ixy="0" ixz="0" iyy="8.105e-06" iyz="0" izz="1.5377e-05"/>
-    </inertial>
-    <visual>
-      <origin xyz="0 0 0.005" rpy="0 0 0"/>
-      <geometry><box size="0.043 0.043 0.01"/></geometry>
-      <material name="tool"/>
-    </visual>
-    <collision>
-      <origin xyz="0 0 0.005" rpy="0 0 0"/>
-      <geometry><box size="0.043 0.043 0.01"/></geometry>
-    </collision>
-  </link>
-
-  <!-- centre of the tool's contact face: the controlled frame -->
-  <joint name="tool_tip" type="fixed">
-    <parent link="tool"/>
-    <child link="tool_tip"/>
-    <origin xyz="0 0 0.01" rpy="0 0 0"/>
-  </joint>
-  <link name="tool_tip"/>
-</robot>
-"""
+def tool(flange: str) -> str:
+    """The wrist sensor, the tool and the tool tip as ``sawyer.urdf`` defines
+    them (its text from the sensor's comment to the end), mounted on
+    `flange`: one definition for every arm."""
+    text = (OUT / "sawyer.urdf").read_text()
+    start = text.index("  <!-- wrist force/torque sensor")
+    part = text[start:]
+    mount = '<parent link="right_hand"/>'
+    if part.count(mount) != 1:
+        raise ValueError("sawyer.urdf: expected the sensor mounted on right_hand once")
+    return "\n" + part.replace(mount, f'<parent link="{flange}"/>')
 
 
 def urdf(name: str, arm: dict) -> str:
@@ -268,7 +223,7 @@ def urdf(name: str, arm: dict) -> str:
         "  </joint>",
         f'  <link name="{k["flange"]}"/>',
     ]
-    return "\n".join(out) + TOOL.format(flange=k["flange"])
+    return "\n".join(out) + "\n" + tool(k["flange"])
 
 
 def arms() -> dict[str, dict]:

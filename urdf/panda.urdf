@@ -278,7 +278,8 @@
     <origin xyz="0 0 0.107" rpy="0 0 0"/>
   </joint>
   <link name="panda_link8"/>
-  <!-- wrist force/torque sensor (Nano25-like), as on sawyer.urdf; frame on its tool-side face -->
+
+  <!-- wrist force/torque sensor (Nano25-like); frame on its tool-side face -->
   <joint name="ft_sensor_mount" type="fixed">
     <parent link="panda_link8"/>
     <child link="ft_sensor"/>

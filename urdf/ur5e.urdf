@@ -253,7 +253,8 @@
     <origin xyz="0 0 0.0996" rpy="0 0 0"/>
   </joint>
   <link name="flange"/>
-  <!-- wrist force/torque sensor (Nano25-like), as on sawyer.urdf; frame on its tool-side face -->
+
+  <!-- wrist force/torque sensor (Nano25-like); frame on its tool-side face -->
   <joint name="ft_sensor_mount" type="fixed">
     <parent link="flange"/>
     <child link="ft_sensor"/>
