@@ -1,7 +1,9 @@
-//! A 50 Hz robot-driver loop around [`Asmc`]: read the joint state and the
-//! wrist wrench, step the controller, integrate `q̈c` to joint velocity
-//! commands, stop on any fault. Copy it and replace [`FakeRobot`] with your
-//! robot's I/O.
+//! A 50 Hz robot-driver loop around any [`Controller`] (here the
+//! [`Asmc`]): read the joint state and the wrist wrench, step the
+//! controller, turn `q̈c` into joint velocity commands with a
+//! [`VelocityCommand`] (the pure integrator of §4.6.1 within the joints'
+//! limits), and on any fault ramp the command down to rest within the same
+//! limits. Copy it and replace [`FakeRobot`] with your robot's I/O.
 //!
 //! ```text
 //! cargo run -p asmc-core --example driver_loop
@@ -12,8 +14,10 @@
 
 use std::time::{Duration, Instant};
 
-use asmc_core::Chain;
-use asmc_core::asmc::{Asmc, Config, Input, Phase};
+use asmc_core::asmc::{Asmc, Config};
+use asmc_core::command::{CommandLimits, VelocityCommand};
+use asmc_core::tick::{Input, Phase};
+use asmc_core::{Chain, Controller};
 use nalgebra::{SVector, Vector3, Vector6};
 
 const N: usize = 7;
@@ -32,47 +36,63 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../urdf/sawyer.urdf");
     let chain = Chain::<N>::from_urdf_file(urdf, "right_arm_base_link", "tool_tip")?;
     let config = Config::sawyer();
-    let ts = config.ts;
     let mut robot = FakeRobot::new(chain.clone(), config.posture.q0, -0.004);
-    let mut ctl = Asmc::new(chain.clone(), config)?;
+    let ctl = Asmc::new(chain.clone(), config)?;
+    // Your arm's acceleration limits (not in its URDF), rad/s²; the velocity
+    // limits are the URDF's.
+    let limits = CommandLimits::from_chain(&chain, SVector::repeat(8.0), None);
+    let realtime = std::env::args().any(|a| a == "--realtime");
+    drive(
+        ctl,
+        VelocityCommand::new(limits, config.ts)?,
+        &mut robot,
+        realtime,
+    )
+}
 
+/// The loop, for any controller.
+fn drive<C: Controller<N>>(
+    mut ctl: C,
+    mut command: VelocityCommand<N>,
+    robot: &mut impl Robot,
+    realtime: bool,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let ts = ctl.period();
     // Hold the start pose in x, y, γ; z, α, β are level 1's.
     let (q, qd) = robot.joint_state();
-    let hold = chain.kinematics(&q, &qd)?.pose_vector();
+    let hold = ctl.chain().kinematics(&q, &qd)?.pose_vector();
     let period = Duration::from_secs_f64(ts);
-    let realtime = std::env::args().any(|a| a == "--realtime");
     let mut next = Instant::now();
-    // The velocity command, a pure integrator of q̈c (§4.6.1): the previous
-    // command plus Ts q̈c, not the measured velocity plus Ts q̈c (a late
-    // joint state would carry its age into every command).
-    let mut qd_cmd = SVector::<f64, N>::zeros();
+    // Start from the command the arm holds (at rest here).
+    command.hold(&SVector::zeros())?;
     for tick in 0..(6.0 / ts) as usize {
         let (q, qd) = robot.joint_state();
         let wrench = robot.tool_wrench();
-        match ctl.step(&Input::new(q, qd, wrench, hold)) {
-            Ok(out) => {
-                // The Sawyer takes velocity commands: integrate q̈c once.
-                qd_cmd += out.qdd * ts;
-                robot.command_velocities(&qd_cmd);
-                if tick % 25 == 0 {
-                    let phase = match out.diagnostics.phase {
-                        Phase::Approach => "approach",
-                        Phase::Contact => "contact",
-                    };
-                    println!(
-                        "t = {:4.2} s  {phase:<8}  Fz = {:7.2} N  Fα = {:6.3}  Fβ = {:6.3} N·m  W̄z = {:.4}",
-                        tick as f64 * ts,
-                        wrench[2],
-                        wrench[3],
-                        wrench[4],
-                        out.diagnostics.weights[0]
-                    );
-                }
-            }
+        let out = match ctl.step(&Input::new(q, qd, wrench, hold)) {
+            Ok(out) => out,
             Err(fault) => {
+                // Stop: ramp the command to rest within the limits.
+                while !command.at_rest() {
+                    robot.command_velocities(command.stop());
+                }
                 robot.stop();
                 return Err(format!("stopped at tick {tick}: {fault}").into());
             }
+        };
+        robot.command_velocities(command.update(&out.qdd)?);
+        if tick % 25 == 0 {
+            let phase = match out.diagnostics.phase {
+                Phase::Approach => "approach",
+                Phase::Contact => "contact",
+            };
+            println!(
+                "t = {:4.2} s  {phase:<8}  Fz = {:7.2} N  Fα = {:6.3}  Fβ = {:6.3} N·m  W̄z = {:.4}",
+                tick as f64 * ts,
+                wrench[2],
+                wrench[3],
+                wrench[4],
+                out.diagnostics.weights[0]
+            );
         }
         if realtime {
             next += period;

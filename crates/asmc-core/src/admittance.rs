@@ -32,16 +32,15 @@
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 
-use crate::asmc::{
-    ConfigError, Diagnostics, Fault, Input, Output, Phase, Posture, Safety, check_finite,
-    check_input, hierarchy_for, reference_derivatives, reference_pose, wrap_pose_difference,
-};
 use crate::constraints::{ContactTargets, LEVEL1_ROWS, constraint_values};
-use crate::hierarchy::{Hierarchy, RowMask};
+use crate::error::ConfigError;
+use crate::hierarchy::{Hierarchy, RowMask, hierarchy_for};
 use crate::jacobian_error::with_jacobian_error;
 use crate::kinematics::{rpy_rate_matrix, rpy_rate_matrix_inverse};
-use crate::monitor::Monitor;
-use crate::{Chain, Kinematics};
+use crate::posture::Posture;
+use crate::safety::{Fault, Monitor, Safety, check_finite, check_input};
+use crate::tick::{Diagnostics, ForceTargets, Input, Output, Phase, wrap_pose_difference};
+use crate::{Chain, Controller, Kinematics};
 
 /// Parameters of [`Admittance`], SI units; [`AdmittanceConfig::paper`] holds
 /// §7.1.
@@ -147,9 +146,7 @@ impl<const N: usize> AdmittanceConfig<N> {
                 );
             }
         }
-        if let Some(v) = self.posture.q0.iter().find(|v| !v.is_finite()) {
-            return err("posture.q0", "finite", *v);
-        }
+        self.posture.validate()?;
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
             return err("tolerance", "finite and > 0", self.tolerance);
         }
@@ -232,9 +229,8 @@ impl<const N: usize> Admittance<N> {
 
         let (prev_p, prev_pd) = self
             .history
-            .unwrap_or((reference_pose(&input.reference), Vector6::zeros()));
-        let (p_ref, pd_ref, pdd_ref) =
-            reference_derivatives(&input.reference, &prev_p, &prev_pd, c.ts);
+            .unwrap_or((input.reference.pose(), Vector6::zeros()));
+        let (p_ref, pd_ref, pdd_ref) = input.reference.derivatives(&prev_p, &prev_pd, c.ts);
 
         // (L R)⁻¹ = blkdiag(Rᵀ, Rᵀ M): base-frame RPY rates → tool twist.
         let r = *k.pose.rotation.matrix();
@@ -273,7 +269,7 @@ impl<const N: usize> Admittance<N> {
                 + c.md[i] * pdd_n[i]
         });
         let a1 = SMatrix::<f64, 6, N>::from_fn(|i, j| c.md[i] * jn[(i, j)]);
-        let b3 = -input.qd * c.posture.kv + (c.posture.q0 - input.q) * c.posture.kp;
+        let b3 = c.posture.target(&input.q, &input.qd);
 
         let h = &mut self.hierarchy;
         h.reset();
@@ -310,6 +306,43 @@ impl<const N: usize> Admittance<N> {
                 pose_error: wrap_pose_difference(&p_ref, &p),
             },
         })
+    }
+}
+
+impl<const N: usize> Controller<N> for Admittance<N> {
+    type Config = AdmittanceConfig<N>;
+
+    fn new(chain: Chain<N>, config: AdmittanceConfig<N>) -> Result<Self, ConfigError> {
+        Admittance::new(chain, config)
+    }
+    fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
+        Admittance::step(self, input)
+    }
+    fn reset(&mut self) {
+        Admittance::reset(self);
+    }
+    /// Always [`Phase::Contact`]: the admittance law has no approach phase.
+    fn phase(&self) -> Phase {
+        Phase::Contact
+    }
+    fn chain(&self) -> &Chain<N> {
+        &self.chain
+    }
+    fn config(&self) -> &AdmittanceConfig<N> {
+        &self.config
+    }
+    fn period(&self) -> f64 {
+        self.config.ts
+    }
+    fn safety(&self) -> &Safety {
+        &self.config.safety
+    }
+    fn force_targets(&self) -> ForceTargets {
+        ForceTargets {
+            fz_ref: self.config.fz_ref,
+            fx_max: self.config.lateral_limits[0],
+            fy_max: self.config.lateral_limits[1],
+        }
     }
 }
 

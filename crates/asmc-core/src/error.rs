@@ -134,3 +134,55 @@ impl fmt::Display for KinematicsError {
 }
 
 impl core::error::Error for KinematicsError {}
+
+/// A bad configuration field, of any controller or of the
+/// [`VelocityCommand`](crate::command::VelocityCommand).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConfigError {
+    /// The field, as a path (`"tracking.kv"`).
+    pub field: &'static str,
+    /// What it must be.
+    pub expected: &'static str,
+    /// The rejected value (the first bad element for vectors).
+    pub value: f64,
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "config field `{}` must be {}, not {}",
+            self.field, self.expected, self.value
+        )
+    }
+}
+
+impl core::error::Error for ConfigError {}
+
+/// `Ok` if `ok`, else a [`ConfigError`] for `field`.
+pub(crate) fn check(
+    ok: bool,
+    field: &'static str,
+    expected: &'static str,
+    value: f64,
+) -> Result<(), ConfigError> {
+    if ok {
+        Ok(())
+    } else {
+        Err(ConfigError {
+            field,
+            expected,
+            value,
+        })
+    }
+}
+
+/// `field` must be finite and > 0.
+pub(crate) fn positive(field: &'static str, v: f64) -> Result<(), ConfigError> {
+    check(v.is_finite() && v > 0.0, field, "finite and > 0", v)
+}
+
+/// `field` must be finite and ≥ 0.
+pub(crate) fn non_negative(field: &'static str, v: f64) -> Result<(), ConfigError> {
+    check(v.is_finite() && v >= 0.0, field, "finite and >= 0", v)
+}

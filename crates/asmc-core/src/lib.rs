@@ -25,8 +25,16 @@
 //! - [`gains`]: adaptive switching gains (eqs. 21–22).
 //! - [`jacobian_error`]: the Jacobian error of the robustness experiment
 //!   (eq. 45).
-//! - The input checks, in both controllers: [`asmc::Fault`] lists what
-//!   stops a tick, [`asmc::Safety`] sets the limits (`docs/safety.md`).
+//! - [`Controller`]: the tick contract both controllers implement, with
+//!   its types in [`tick`] ([`tick::Input`], [`tick::Output`],
+//!   [`tick::Diagnostics`]).
+//! - [`safety`]: the input checks both controllers run, [`safety::Fault`]
+//!   lists what stops a tick, [`safety::Safety`] sets the limits
+//!   (`docs/safety.md`).
+//! - [`command`]: the joint velocity command of a velocity-controlled arm,
+//!   [`command::VelocityCommand`] (§4.6.1), with its limits and the ramp to
+//!   rest on a stop.
+//! - [`posture`]: level 3, the home posture both controllers keep (38).
 //!
 //! # Conventions
 //!
@@ -71,17 +79,22 @@ extern crate std;
 
 pub mod admittance;
 pub mod asmc;
+pub mod command;
 pub mod constraints;
+mod controller;
 mod error;
 mod finite;
 pub mod gains;
 pub mod hierarchy;
 pub mod jacobian_error;
 pub mod kinematics;
-mod monitor;
 mod name;
+pub mod posture;
+pub mod safety;
+pub mod tick;
 
-pub use error::{ChainError, KinematicsError};
+pub use controller::Controller;
+pub use error::{ChainError, ConfigError, KinematicsError};
 pub use hierarchy::{Hierarchy, HierarchyError, RowMask};
 pub use kinematics::{Chain, Kinematics, Pose};
 pub use name::Name;

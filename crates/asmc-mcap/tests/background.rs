@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 
 use asmc_core::Chain;
 use asmc_core::asmc::{Asmc, Config, Input};
+use asmc_core::command::{CommandLimits, VelocityCommand};
 use asmc_mcap::{BackgroundRecorder, Level, Tick};
 use nalgebra::{SVector, Vector6};
 
@@ -32,11 +33,13 @@ fn record_ticks(rec: &mut BackgroundRecorder<7>, ticks: usize) {
     let q = SVector::<f64, 7>::from([0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382]);
     let qd = SVector::<f64, 7>::zeros();
     let reference = chain.kinematics(&q, &qd).unwrap().pose_vector();
+    let limits = CommandLimits::from_chain(&chain, SVector::repeat(10.0), None);
+    let mut vc = VelocityCommand::new(limits, 0.02).unwrap();
     for i in 0..ticks {
         // A live sensor: never the same reading twice in a row.
         let wrench = Vector6::new(0.0, 0.0, -14.0 + 1e-3 * (i % 3) as f64, 0.0, 0.0, 0.0);
         let out = ctl.step(&Input::new(q, qd, wrench, reference)).unwrap();
-        let command = qd + out.qdd * 0.02;
+        let command = *vc.update(&out.qdd).unwrap();
         rec.record(&Tick {
             time: 0.02 * i as f64,
             q: &q,

@@ -2,12 +2,13 @@
 //! values ([`Config::paper`]) and the ones that run ([`Config::sawyer`]),
 //! and their validation ([`ConfigError`] names the field).
 
-use core::fmt;
-
 use nalgebra::SVector;
 
 use crate::constraints::{ContactTargets, LEVEL1_ROWS};
+use crate::error::{ConfigError, check, non_negative, positive};
 use crate::gains::{AdaptiveWeight, ConstraintKind, GainError, GainMode};
+use crate::posture::Posture;
+use crate::safety::Safety;
 
 /// Level-2 tracking, eq. (37).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,28 +40,6 @@ pub enum NormalRows {
     Masked,
 }
 
-/// Level-3 home posture, eq. (38).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Posture<const N: usize> {
-    /// `K3,v`, 1/s.
-    pub kv: f64,
-    /// `K3,p`, 1/s².
-    pub kp: f64,
-    /// `q0`, rad.
-    pub q0: SVector<f64, N>,
-}
-
-impl<const N: usize> Posture<N> {
-    /// The same gains for `M` joints, `q0` all zeros (to be set).
-    pub fn resized<const M: usize>(&self) -> Posture<M> {
-        Posture {
-            kv: self.kv,
-            kp: self.kp,
-            q0: SVector::zeros(),
-        }
-    }
-}
-
 /// The approach phase: before contact the tool moves along its z axis at
 /// a bounded speed, orientation held, until the contact force reaches
 /// `switch_force`; then the sliding-mode level 1 takes over.
@@ -82,99 +61,6 @@ pub struct Approach {
     /// approach (re-approach, whether or not it started with one); 0:
     /// never, the sliding mode keeps pressing towards a surface that left.
     pub lost_ticks: u32,
-}
-
-/// Where the controller stops the arm, and what it checks its inputs for
-/// (each check a [`Fault`](super::Fault) that names it; `docs/safety.md`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Safety {
-    /// Largest `|Fz|`, N.
-    pub max_normal_force: f64,
-    /// Largest `|Fx|`, `|Fy|`, N.
-    pub max_lateral_force: f64,
-    /// Largest `|Fα|`, `|Fβ|`, `|Fγ|`, N·m.
-    pub max_torque: f64,
-    /// Largest pull `Fz > 0`, N (≥ 0). A surface only pushes on the tool
-    /// (`Fz ≤ 0`), so a reading beyond this is a sensor with the wrong sign
-    /// or frame, a bias, or a tool caught on something:
-    /// [`Fault::Pull`](super::Fault::Pull).
-    pub max_pull: f64,
-    /// Smallest singular value of the active level-1 rows below which the
-    /// tick is [`Fault::Singular`](super::Fault::Singular) (in the units of `A₁`); §4.6.2.
-    pub min_singular_value: f64,
-    /// Consecutive ticks the wrench may repeat bit for bit before
-    /// [`Fault::Frozen`](super::Fault::Frozen) (0: never). A live sensor's
-    /// noise changes some axis every reading; a stalled stream that
-    /// re-sends its last value does not. An all-zero wrench is not counted
-    /// (a noise-free simulation reads it out of contact), so a driver that
-    /// fills a dropped stream with zeros must catch that itself.
-    pub frozen_ticks: u32,
-    /// Largest work the environment may do on the tool along tool x or y,
-    /// J, in a forgetting sum over `work_time`
-    /// ([`Fault::ActiveWork`](super::Fault::ActiveWork); `None`: no check).
-    /// Friction and a surface at rest only take energy from a moving tool,
-    /// and a contact gives back at most what it stored, so more than that
-    /// means `Fx` or `Fy` has the wrong sign (or frame). Set it above the
-    /// energy a lateral contact stores at the lateral stop: `F²/2k`,
-    /// 0.63 J at 50 N on the 2000 N/m that the reaching floor assumes.
-    /// Needs the tool to move; a moving plate or obstacle does work too.
-    pub max_active_work: Option<f64>,
-    /// The same about tool x and y (`Fα`, `Fβ` against the tool's angular
-    /// velocity), J: above what the tilt compliance stores at the torque
-    /// stop (`T²/2k`: 0.17 J at 3 N·m on 27 N·m/rad).
-    pub max_active_work_torque: Option<f64>,
-    /// Forgetting time of the work sum, s (> 0).
-    pub work_time: f64,
-    /// Stop this far inside a joint's URDF limits, rad or m
-    /// ([`Fault::JointLimit`](super::Fault::JointLimit); `None`: no check).
-    pub joint_limit_margin: Option<f64>,
-}
-
-impl Safety {
-    /// The library's stops for a Sawyer-sized arm and an ATI Nano25-class
-    /// sensor: 100 N normal, 50 N lateral, 3 N·m (the Nano25's Tx, Ty
-    /// range is 3.4 N·m), 5 N of pull, 10 frozen ticks (0.2 s at 50 Hz),
-    /// 1 J of active work along x, y and 0.1 J about them over 30 s,
-    /// 0.01 rad inside the joint limits.
-    pub const fn default_stops() -> Self {
-        Self {
-            max_normal_force: 100.0,
-            max_lateral_force: 50.0,
-            max_torque: 3.0,
-            max_pull: 5.0,
-            min_singular_value: 1e-6,
-            frozen_ticks: 10,
-            max_active_work: Some(1.0),
-            max_active_work_torque: Some(0.1),
-            work_time: 30.0,
-            joint_limit_margin: Some(0.01),
-        }
-    }
-
-    /// Checks every field; `fz_ref` is the controller's pressing force.
-    pub fn validate(&self, fz_ref: f64) -> Result<(), ConfigError> {
-        positive("safety.max_normal_force", self.max_normal_force)?;
-        positive("safety.max_lateral_force", self.max_lateral_force)?;
-        positive("safety.max_torque", self.max_torque)?;
-        non_negative("safety.max_pull", self.max_pull)?;
-        non_negative("safety.min_singular_value", self.min_singular_value)?;
-        if let Some(w) = self.max_active_work {
-            positive("safety.max_active_work", w)?;
-        }
-        if let Some(w) = self.max_active_work_torque {
-            positive("safety.max_active_work_torque", w)?;
-        }
-        positive("safety.work_time", self.work_time)?;
-        if let Some(m) = self.joint_limit_margin {
-            non_negative("safety.joint_limit_margin", m)?;
-        }
-        check(
-            self.max_normal_force > -fz_ref,
-            "safety.max_normal_force",
-            "above |fz_ref|",
-            self.max_normal_force,
-        )
-    }
 }
 
 /// Every parameter of [`Asmc`](super::Asmc), SI units. [`Config::paper`] holds the values
@@ -321,54 +207,6 @@ impl Config<7> {
     }
 }
 
-/// A bad configuration field.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ConfigError {
-    /// The field, as a path (`"tracking.kv"`).
-    pub field: &'static str,
-    /// What it must be.
-    pub expected: &'static str,
-    /// The rejected value (the first bad element for vectors).
-    pub value: f64,
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "config field `{}` must be {}, not {}",
-            self.field, self.expected, self.value
-        )
-    }
-}
-
-impl core::error::Error for ConfigError {}
-
-fn check(
-    ok: bool,
-    field: &'static str,
-    expected: &'static str,
-    value: f64,
-) -> Result<(), ConfigError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(ConfigError {
-            field,
-            expected,
-            value,
-        })
-    }
-}
-
-fn positive(field: &'static str, v: f64) -> Result<(), ConfigError> {
-    check(v.is_finite() && v > 0.0, field, "finite and > 0", v)
-}
-
-fn non_negative(field: &'static str, v: f64) -> Result<(), ConfigError> {
-    check(v.is_finite() && v >= 0.0, field, "finite and >= 0", v)
-}
-
 impl<const N: usize> Config<N> {
     /// The same parameters for an arm of `M` joints: only level 3's home
     /// posture (38) depends on the joint count, so it is given anew.
@@ -456,15 +294,7 @@ impl<const N: usize> Config<N> {
         non_negative("tracking.u_plus", tr.u_plus)?;
         positive("tracking.max_position_error", tr.max_position_error)?;
         positive("tracking.max_angle_error", tr.max_angle_error)?;
-        non_negative("posture.kv", self.posture.kv)?;
-        non_negative("posture.kp", self.posture.kp)?;
-        if let Some(v) = self.posture.q0.iter().find(|v| !v.is_finite()) {
-            return Err(ConfigError {
-                field: "posture.q0",
-                expected: "finite",
-                value: *v,
-            });
-        }
+        self.posture.validate()?;
         positive("tolerance", self.tolerance)?;
         if let Some(hz) = self.rate_filter_hz {
             positive("rate_filter_hz", hz)?;
@@ -511,15 +341,4 @@ pub(crate) fn kind(row: usize) -> ConstraintKind {
     } else {
         ConstraintKind::Inequality
     }
-}
-
-/// The hierarchy solver of a controller, with the config's tolerance.
-pub(crate) fn hierarchy_for<const N: usize>(
-    tolerance: f64,
-) -> Result<crate::hierarchy::Hierarchy<N>, ConfigError> {
-    crate::hierarchy::Hierarchy::new(tolerance).map_err(|_| ConfigError {
-        field: "tolerance",
-        expected: "finite and > 0",
-        value: tolerance,
-    })
 }

@@ -23,29 +23,28 @@
 
 mod approach;
 mod config;
-mod fault;
-mod tick;
 mod tracking;
 
 use nalgebra::{SMatrix, SVector, Vector6};
 
-pub use config::{Approach, Config, ConfigError, NormalRows, Posture, Safety, Tracking};
-pub use fault::Fault;
-pub use tick::{Diagnostics, Input, Output, Phase, Reference};
+pub use config::{Approach, Config, NormalRows, Tracking};
+// The shared tick types, safety and errors, where they were before 0.4.
+pub use crate::error::ConfigError;
+pub use crate::posture::Posture;
+pub use crate::safety::{Fault, Safety};
+pub use crate::tick::{Diagnostics, Input, Output, Phase, Reference};
 
 use approach::approach_task;
-pub(crate) use config::hierarchy_for;
 use config::kind;
-pub(crate) use fault::{check_finite, check_input};
 use tracking::{bound_error, tracking_target};
-pub(crate) use tracking::{reference_derivatives, reference_pose, wrap_pose_difference};
 
 use crate::constraints::{ConstraintValues, LEVEL1_ROWS, constraint_values, level1_task};
 use crate::gains::{AdaptiveWeight, ConstraintKind, GainMode, reaching_floor, sign};
-use crate::hierarchy::{Hierarchy, RowMask};
+use crate::hierarchy::{Hierarchy, RowMask, hierarchy_for};
 use crate::jacobian_error::with_jacobian_error;
-use crate::monitor::Monitor;
-use crate::{Chain, Kinematics};
+use crate::safety::{Monitor, check_finite, check_input};
+use crate::tick::{ForceTargets, wrap_pose_difference};
+use crate::{Chain, Controller, Kinematics};
 
 /// What is kept between ticks.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -185,13 +184,13 @@ impl<const N: usize> Asmc<N> {
 
         // Reference history (lines 4–5), started from the first reference.
         let prev = self.history.unwrap_or(History {
-            p_ref: reference_pose(&input.reference),
+            p_ref: input.reference.pose(),
             pd_ref: Vector6::zeros(),
             wrench: f,
             wrench_rate: Vector6::zeros(),
         });
         let (mut p_ref, pd_ref, pdd_ref) =
-            reference_derivatives(&input.reference, &prev.p_ref, &prev.pd_ref, c.ts);
+            input.reference.derivatives(&prev.p_ref, &prev.pd_ref, c.ts);
 
         // Ḟ (line 6), optionally low-passed.
         let raw_rate = (f - prev.wrench) / c.ts;
@@ -276,7 +275,7 @@ impl<const N: usize> Asmc<N> {
         let b2 = tracking_target(&c.tracking, &e, &e_dot, &pdd);
 
         // Level 3, eq. (38).
-        let b3 = -input.qd * c.posture.kv + (c.posture.q0 - input.q) * c.posture.kp;
+        let b3 = c.posture.target(&input.q, &input.qd);
 
         // Hierarchy (7)–(8).
         let h = &mut self.hierarchy;
@@ -330,6 +329,43 @@ impl<const N: usize> Asmc<N> {
                 pose_error: e,
             },
         })
+    }
+}
+
+impl<const N: usize> Controller<N> for Asmc<N> {
+    type Config = Config<N>;
+
+    fn new(chain: Chain<N>, config: Config<N>) -> Result<Self, ConfigError> {
+        Asmc::new(chain, config)
+    }
+    fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
+        Asmc::step(self, input)
+    }
+    fn reset(&mut self) {
+        Asmc::reset(self);
+    }
+    fn phase(&self) -> Phase {
+        self.phase
+    }
+    fn chain(&self) -> &Chain<N> {
+        &self.chain
+    }
+    fn config(&self) -> &Config<N> {
+        &self.config
+    }
+    fn period(&self) -> f64 {
+        self.config.ts
+    }
+    fn safety(&self) -> &Safety {
+        &self.config.safety
+    }
+    fn force_targets(&self) -> ForceTargets {
+        let t = &self.config.targets;
+        ForceTargets {
+            fz_ref: t.fz_ref,
+            fx_max: t.fx_max,
+            fy_max: t.fy_max,
+        }
     }
 }
 

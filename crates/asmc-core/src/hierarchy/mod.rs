@@ -613,3 +613,14 @@ fn check_finite<const R: usize, const C: usize>(
         None => Ok(()),
     }
 }
+
+/// The hierarchy solver of a controller, with its config's `tolerance`.
+pub(crate) fn hierarchy_for<const N: usize>(
+    tolerance: f64,
+) -> Result<Hierarchy<N>, crate::error::ConfigError> {
+    Hierarchy::new(tolerance).map_err(|_| crate::error::ConfigError {
+        field: "tolerance",
+        expected: "finite and > 0",
+        value: tolerance,
+    })
+}

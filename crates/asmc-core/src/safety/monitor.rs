@@ -24,8 +24,9 @@
 
 use nalgebra::{SMatrix, SVector, Vector6};
 
+use super::{Fault, Safety};
 use crate::Chain;
-use crate::asmc::{Fault, Input, Safety};
+use crate::tick::Input;
 
 /// The monitor's memory between ticks.
 #[derive(Debug, Clone, Copy, PartialEq)]

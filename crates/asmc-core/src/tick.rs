@@ -1,10 +1,13 @@
-//! What a tick reads ([`Input`], its [`Reference`]) and gives ([`Output`]
-//! with its [`Diagnostics`]), and the controller's [`Phase`].
+//! The tick contract every controller shares ([`Controller`](crate::Controller)):
+//! what a tick reads ([`Input`], its [`Reference`]) and gives ([`Output`]
+//! with its [`Diagnostics`]), the controller's [`Phase`], and the
+//! reference's derivatives (pseudo-code lines 4–5).
 
 use nalgebra::{SVector, Vector6};
 
 use crate::constraints::LEVEL1_ROWS;
 use crate::hierarchy::RowMask;
+use crate::kinematics::wrap_angle;
 
 /// The reference of one tick (base frame, `[x y z α β γ]`, m and rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -21,6 +24,47 @@ pub enum Reference {
         /// `p̈ref`.
         acceleration: Vector6<f64>,
     },
+}
+
+impl Reference {
+    /// `pref`, the pose to track.
+    pub fn pose(&self) -> Vector6<f64> {
+        match self {
+            Self::Pose(p) => *p,
+            Self::Trajectory { pose, .. } => *pose,
+        }
+    }
+
+    /// `pref, ṗref, p̈ref`: given, or by backward differences from the
+    /// previous tick's `pref` and `ṗref` (pseudo-code lines 4–5; angles
+    /// wrapped).
+    pub(crate) fn derivatives(
+        &self,
+        prev_pose: &Vector6<f64>,
+        prev_velocity: &Vector6<f64>,
+        ts: f64,
+    ) -> (Vector6<f64>, Vector6<f64>, Vector6<f64>) {
+        match self {
+            Self::Pose(p) => {
+                let pd = wrap_pose_difference(p, prev_pose) / ts;
+                (*p, pd, (pd - prev_velocity) / ts)
+            }
+            Self::Trajectory {
+                pose,
+                velocity,
+                acceleration,
+            } => (*pose, *velocity, *acceleration),
+        }
+    }
+}
+
+/// `a − b` with the angle components wrapped into (−π, π].
+pub(crate) fn wrap_pose_difference(a: &Vector6<f64>, b: &Vector6<f64>) -> Vector6<f64> {
+    let mut d = a - b;
+    for i in 3..6 {
+        d[i] = wrap_angle(d[i]);
+    }
+    d
 }
 
 /// What the controller reads each tick.
@@ -77,7 +121,7 @@ pub struct Diagnostics<const N: usize> {
     /// Weights `W̄` after this tick's adaptation.
     pub weights: SVector<f64, LEVEL1_ROWS>,
     /// Effective switching gains `W̄ u⁺` of this tick's `b₁` (Fig. 3's
-    /// `u⁺ₓ`; with [`Config::reaching_floor`](super::Config::reaching_floor)
+    /// `u⁺ₓ`; with [`Config::reaching_floor`](crate::asmc::Config::reaching_floor)
     /// the floored weights).
     pub gains: SVector<f64, LEVEL1_ROWS>,
     /// Chattering band per unit contact stiffness, `Ts u⁺ W̄` (eq. 20):
@@ -106,4 +150,16 @@ pub struct Output<const N: usize> {
     pub qdd: SVector<f64, N>,
     /// What the tick computed.
     pub diagnostics: Diagnostics<N>,
+}
+
+/// The forces a controller holds the contact to (the wrench's crate
+/// conventions): `Fz → Fz,ref`, `|Fx| ≤ Fx,max`, `|Fy| ≤ Fy,max`, N.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceTargets {
+    /// `Fz,ref`, N (< 0: pressing).
+    pub fz_ref: f64,
+    /// `Fx,max`, N.
+    pub fx_max: f64,
+    /// `Fy,max`, N.
+    pub fy_max: f64,
 }

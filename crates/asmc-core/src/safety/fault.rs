@@ -1,12 +1,8 @@
-//! Why a tick gives no command ([`Fault`]: the caller stops the arm), and
-//! the input checks that run first.
+//! Why a tick gives no command ([`Fault`]: the caller stops the arm).
 
 use core::fmt;
 
-use super::config::Safety;
-use super::tick::{Input, Reference};
 use crate::KinematicsError;
-use crate::finite::first_non_finite;
 use crate::hierarchy::HierarchyError;
 
 /// Why a tick produced no command. The caller must stop the arm.
@@ -38,7 +34,7 @@ pub enum Fault {
         /// The limit.
         limit: f64,
     },
-    /// `Fz` pulls the tool ([`Safety::max_pull`]): the sensor's sign or
+    /// `Fz` pulls the tool ([`Safety::max_pull`](super::Safety::max_pull)): the sensor's sign or
     /// frame is wrong, or the tool is caught.
     Pull {
         /// `Fz`, N.
@@ -46,14 +42,14 @@ pub enum Fault {
         /// The limit, N.
         limit: f64,
     },
-    /// The wrench repeated bit for bit for [`Safety::frozen_ticks`] ticks:
+    /// The wrench repeated bit for bit for [`Safety::frozen_ticks`](super::Safety::frozen_ticks) ticks:
     /// the sensor stream has stalled.
     Frozen {
         /// Ticks it has not changed.
         ticks: u32,
     },
     /// The environment did work on the tool along tool x or y or about
-    /// tool x or y ([`Safety::max_active_work`]): that axis's sign or frame
+    /// tool x or y ([`Safety::max_active_work`](super::Safety::max_active_work)): that axis's sign or frame
     /// is wrong.
     ActiveWork {
         /// Wrench index: 0 = Fx, 1 = Fy, 3 = Fα, 4 = Fβ.
@@ -63,7 +59,7 @@ pub enum Fault {
         /// The limit, J.
         limit: f64,
     },
-    /// A joint within [`Safety::joint_limit_margin`] of its URDF limit (or
+    /// A joint within [`Safety::joint_limit_margin`](super::Safety::joint_limit_margin) of its URDF limit (or
     /// beyond it).
     JointLimit {
         /// Joint index along the chain.
@@ -151,7 +147,7 @@ impl From<HierarchyError> for Fault {
 }
 
 /// Names and units of the wrench's axes, for messages.
-const AXES: [(&str, &str); 6] = [
+pub(crate) const AXES: [(&str, &str); 6] = [
     ("Fx", "N"),
     ("Fy", "N"),
     ("Fz", "N"),
@@ -159,57 +155,3 @@ const AXES: [(&str, &str); 6] = [
     ("Fbeta", "N·m"),
     ("Fgamma", "N·m"),
 ];
-
-/// Finite inputs, forces and torques within the safety limits, no pull.
-pub(crate) fn check_input<const N: usize>(input: &Input<N>, safety: &Safety) -> Result<(), Fault> {
-    check_finite(input.q.as_slice(), "q")?;
-    check_finite(input.qd.as_slice(), "qd")?;
-    check_finite(input.wrench.as_slice(), "wrench")?;
-    match &input.reference {
-        Reference::Pose(p) => check_finite(p.as_slice(), "reference")?,
-        Reference::Trajectory {
-            pose,
-            velocity,
-            acceleration,
-        } => {
-            for v in [pose, velocity, acceleration] {
-                check_finite(v.as_slice(), "reference")?;
-            }
-        }
-    }
-    let f = &input.wrench;
-    let (lateral, torque) = (safety.max_lateral_force, safety.max_torque);
-    let limits = [
-        lateral,
-        lateral,
-        safety.max_normal_force,
-        torque,
-        torque,
-        torque,
-    ];
-    for (axis, &limit) in limits.iter().enumerate() {
-        if libm::fabs(f[axis]) > limit {
-            return Err(Fault::ForceLimit {
-                axis,
-                value: f[axis],
-                limit,
-            });
-        }
-    }
-    if f[2] > safety.max_pull {
-        return Err(Fault::Pull {
-            value: f[2],
-            limit: safety.max_pull,
-        });
-    }
-    Ok(())
-}
-
-/// `Fault::NonFinite` naming `field` and the first bad index, if any.
-#[inline(always)]
-pub(crate) fn check_finite(x: &[f64], field: &'static str) -> Result<(), Fault> {
-    match first_non_finite(x) {
-        Some(index) => Err(Fault::NonFinite { field, index }),
-        None => Ok(()),
-    }
-}
