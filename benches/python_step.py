@@ -89,10 +89,10 @@ def recorder_cost() -> None:
     import tempfile
 
     _, _, ctl, q, qd, f, p = setup()
-    qdd, d = ctl.step(q, qd, f, p)
+    _, d = ctl.step(q, qd, f, p)
     with tempfile.TemporaryDirectory() as tmp, asmc.Recorder(f"{tmp}/bench.mcap") as rec:
         clock = iter(range(10**9))
-        record = median_us(lambda: rec.record(0.02 * next(clock), q, qd, qdd, qd, f, p, d), 5000)
+        record = median_us(lambda: rec.record(0.02 * next(clock), d, qd), 5000)
     print(f"Recorder.record (9 topics, zstd): {record:8.2f} us per tick")
 
 

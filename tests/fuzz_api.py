@@ -231,7 +231,7 @@ def _recording(b: Bytes) -> None:
     metadata = {b.text(): b.text() for _ in range(b.byte() % 3)} if b.byte() < 250 else {1: object()}
     ctl = asmc.Asmc(_CHAIN, asmc.AsmcConfig.sawyer())
     q0 = np.array(ctl.config["posture.q0"])
-    qdd, diag = ctl.step(q0, np.zeros(7), np.array([0.0, 0.0, -15.0, 0.0, 0.0, 0.0]), _CHAIN.kinematics(q0).pose_vector)
+    _, diag = ctl.step(q0, np.zeros(7), np.array([0.0, 0.0, -15.0, 0.0, 0.0, 0.0]), _CHAIN.kinematics(q0).pose_vector)
     with asmc.Recorder(str(path), metadata, chain=_CHAIN if b.byte() & 1 else None) as rec:
         for _ in range(b.byte() % 8):
             t = b.number(1.0, 10.0)
@@ -240,7 +240,7 @@ def _recording(b: Bytes) -> None:
                     case 0:
                         rec.log(t, b.pick(["info", "error", "warning", "debug", "loud", ""]), b.text())
                     case 1:
-                        rec.record(t, b.array(7, q0), b.array(7), qdd, b.array(7), b.array(6), b.array(6), diag)
+                        rec.record(t, diag, b.array(7))
                     case 2:
                         rec.scene(t, [(b.text(), b.array(3), np.eye(3), b.array(3, 0.1), (1.0, 0.5, 0.5, b.number()))])
                     case _:

@@ -58,8 +58,6 @@ def test_kinematics_match_mujoco(chain):
         ([0.0] * 7, "q: expected a float64 array"),
         ("seven", "q: expected a float64 array"),
         (None, "q: expected a float64 array"),
-        (np.array([0, 0, 0, np.nan, 0, 0, 0.0]), "q[3] is NaN"),
-        (np.array([0, 0, 0, 0, 0, np.inf, 0.0]), "q[5] is inf"),
     ],
 )
 def test_bad_arrays_raise_value_errors_naming_the_argument(chain, bad, message):
@@ -69,6 +67,26 @@ def test_bad_arrays_raise_value_errors_naming_the_argument(chain, bad, message):
         ctl.step(bad, np.zeros(7), np.zeros(6), p)
     with pytest.raises(ValueError):
         chain.kinematics(bad)
+
+
+@pytest.mark.parametrize(
+    ("argument", "index", "value"),
+    [("q", 3, np.nan), ("q", 5, np.inf), ("qd", 0, -np.inf), ("wrench", 2, np.nan), ("reference", 4, np.nan)],
+)
+def test_a_nan_input_reaches_the_core_check_and_is_its_control_fault(chain, argument, index, value):
+    """One path for NaN: the bindings check shapes, the core's input check
+    finds the value and names it (and the tick leaves no state behind)."""
+    ctl = asmc.Asmc(chain, in_contact())
+    q0 = np.array(in_contact()["posture.q0"])
+    pose = chain.kinematics(q0).pose_vector
+    args = {"q": q0, "qd": np.zeros(7), "wrench": np.array([0, 0, -10.0, 0, 0, 0]), "reference": pose}
+    bad = args | {argument: args[argument].copy()}
+    bad[argument][index] = value
+    with pytest.raises(asmc.ControlFault, match=re.escape(f"`{argument}[{index}]` is NaN or infinite; stop the arm")):
+        ctl.step(**bad)
+    qdd, _ = ctl.step(**args)
+    fresh, _ = asmc.Asmc(chain, in_contact()).step(**args)
+    np.testing.assert_array_equal(qdd, fresh)
 
 
 def test_hostile_inputs_never_panic(chain):

@@ -49,7 +49,7 @@ def run(path, ticks, flush=None):
             w = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(-20, -10), 0.01, -0.02, 0.0])
             qdd, d = ctl.step(q, qd, w, p)
             cmd = qd + 0.02 * qdd
-            rec.record(0.02 * i, q, qd, qdd, cmd, w, p, d)
+            rec.record(0.02 * i, d, cmd)
             sent.append((qdd.copy(), w.copy(), d.weights.copy()))
             qd = cmd
             q = q + 0.02 * qd
@@ -121,7 +121,7 @@ if flush is not None:
 for i in range(300):
     w = np.array([0.0, 0.0, -15.0 + 0.01 * (i % 7), 0.0, 0.0, 0.0])  # a live sensor: never frozen
     qdd, d = ctl.step(q, qd, w, p)
-    rec.record(0.02 * i, q, qd, qdd, qd, w, p, d)
+    rec.record(0.02 * i, d, qd)
 print("ready", flush=True)
 time.sleep(60)
 """

@@ -227,7 +227,7 @@ def test_a_six_joint_recording_reads_back(tmp_path):
     seven = asmc.Recorder(str(tmp_path / "seven.mcap"))
     _, d = ctl.step(q, np.zeros(6), np.array([0.0, 0.0, -5.0, 0.0, 0.0, 0.0]), pose)
     with pytest.raises(ValueError, match="diagnostics: of a 6-joint controller, but the recorder records 7 joints"):
-        seven.record(0.0, np.zeros(7), np.zeros(7), np.zeros(7), np.zeros(7), np.zeros(6), pose, d)
+        seven.record(0.0, d, np.zeros(7))
     seven.close()
     path = tmp_path / "ur5e.mcap"
     with asmc.Recorder(str(path), {"robot": "ur5e"}, chain=chain) as rec:
@@ -235,7 +235,7 @@ def test_a_six_joint_recording_reads_back(tmp_path):
         for i in range(5):
             w = np.array([0.0, 0.0, -5.0 - i, 0.0, 0.0, 0.0])
             qdd, d = ctl.step(q, np.zeros(6), w, pose)
-            rec.record(0.02 * i, q, np.zeros(6), qdd, 0.02 * qdd, w, pose, d)
+            rec.record(0.02 * i, d, 0.02 * qdd)
     import json
 
     with path.open("rb") as f:

@@ -19,7 +19,7 @@ from asmc.sim.scenario import ScenarioError, names
 EXPECTED = {
     "fault-freeze": ("stopped", "has not changed for 10 ticks", (10.19, 10.23)),
     "fault-spike": ("completed", None, None),
-    "fault-nan": ("stopped", "wrench[2] is NaN", (10.0, 10.01)),
+    "fault-nan": ("stopped", "`wrench[2]` is NaN or infinite", (10.0, 10.01)),
     "fault-flip-fz": ("stopped", "pulls the tool", (10.0, 10.01)),
     "fault-flip-fx": ("stopped", "along tool x", (10.0, 22.0)),
     "fault-flip-tx": ("stopped", "about tool x", (10.0, 14.0)),

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from asmc.sim import ForceTorqueSensor, Scenario, Scene, SceneConfig, run
+from asmc.sim.arms import DEFAULT_MAX_ACCELERATION
 from asmc.sim.loop import IDEAL, SAWYER, CommandQueue, Delay, Loop
 from asmc.sim.scenario import ScenarioError
 
@@ -246,10 +247,14 @@ def test_the_velocity_command_integrates_the_acceleration_or_adds_it_to_the_stat
     from_state = settled(SceneConfig(preload=-0.05, velocity_command="from-state"))[2]
     qdd = [np.arange(7.0), -2.0 * np.arange(7.0)]
     stale = np.full(7, 0.3)  # a reading that has nothing to do with the commands
-    a = [integrated.velocity_command(stale, x, 0.02) for x in qdd]
-    b = [from_state.velocity_command(stale, x, 0.02) for x in qdd]
+    a = [integrated.velocity_command(stale, x) for x in qdd]
+    b = [from_state.velocity_command(stale, x) for x in qdd]
     assert a[0] == pytest.approx(0.02 * qdd[0], abs=0) and a[1] == pytest.approx(0.02 * (qdd[0] + qdd[1]), abs=1e-15)
     assert b[1] == pytest.approx(stale + 0.02 * qdd[1], abs=0)
+    # Both within the arm's limits (asmc.VelocityCommand): 50 rad/s² asked of
+    # every joint moves each by the Sawyer's default limit only.
+    big = integrated.velocity_command(stale, np.full(7, 1e4))
+    assert big - a[1] == pytest.approx(np.full(7, 0.02 * DEFAULT_MAX_ACCELERATION), abs=1e-12)
 
 
 def test_with_the_sawyers_loop_an_integrated_command_keeps_the_tracking_a_command_from_the_state_loses_it():

@@ -17,6 +17,9 @@ Example::
     qd = np.zeros(7)
     pose = chain.kinematics(q).pose_vector
     qdd, diag = ctl.step(q, qd, np.array([0.0, 0.0, -10.0, 0.0, 0.0, 0.0]), pose)
+    # A velocity-controlled arm takes q̈c integrated once, within its limits:
+    command = asmc.VelocityCommand(chain, ctl.ts, max_acceleration=5.0)
+    qd_command = command.update(qdd)
 """
 
 from asmc import config_keys as _config_keys
@@ -32,6 +35,7 @@ from asmc._core import (
     Diagnostics,
     Kinematics,
     Recorder,
+    VelocityCommand,
     pseudo_inverse,
     solve_hierarchy,
     with_jacobian_error,
@@ -54,6 +58,7 @@ __all__ = [
     "Diagnostics",
     "Kinematics",
     "Recorder",
+    "VelocityCommand",
     "pseudo_inverse",
     "solve_hierarchy",
     "with_jacobian_error",

@@ -19,6 +19,7 @@ __all__ = [
     "Diagnostics",
     "Kinematics",
     "Recorder",
+    "VelocityCommand",
     "pseudo_inverse",
     "solve_hierarchy",
     "with_jacobian_error",
@@ -153,6 +154,28 @@ class Diagnostics:
     (arrays are built on access). Level-1 rows are always in the order
     (z, α, β, x, y): the normal force, the two tilt torques, the two lateral
     forces. n is the chain's joint count."""
+
+    @property
+    def qdd(self) -> _Array:
+        """The commanded joint accelerations q̈c of this tick, shape (n,),
+        rad/s² (the ``qdd`` that ``step`` returned)."""
+
+    @property
+    def q(self) -> _Array:
+        """The joint positions the tick read, shape (n,), rad."""
+
+    @property
+    def qd(self) -> _Array:
+        """The joint velocities the tick read, shape (n,), rad/s."""
+
+    @property
+    def wrench(self) -> _Array:
+        """The wrench the tick read, shape (6,), N and N·m (environment on the
+        tool, tool axes)."""
+
+    @property
+    def reference(self) -> _Array:
+        """The reference pose of the tick, shape (6,), m and rad, base frame."""
 
     @property
     def phase(self) -> str:
@@ -455,8 +478,10 @@ class Asmc:
         with feed-forward (eq. 37). Arrays are float64.
 
         Raises ControlFault when the tick gives no command (stop
-        the arm: see docs/safety.md) and ValueError on a bad
-        argument (wrong shape or dtype, NaN), naming it."""
+        the arm: see docs/safety.md), a NaN or infinite input among
+        them (the message names it), and ValueError on an argument
+        of the wrong shape or dtype, naming it. ``diagnostics``
+        also holds what the tick read, for ``Recorder.record``."""
 
     def reset(self) -> None:
         """Start over: histories (rates, the fault checks); the ASMC
@@ -468,7 +493,19 @@ class Asmc:
 
     @property
     def phase(self) -> str:
-        """``"approach"`` or ``"contact"`` (see ``Diagnostics.phase``)."""
+        """The phase the next tick starts in: ``"approach"`` or
+        ``"contact"`` (see ``Diagnostics.phase``; the admittance
+        controller is always in contact)."""
+
+    @property
+    def ts(self) -> float:
+        """The control period ts, s: call ``step`` this often."""
+
+    @property
+    def force_targets(self) -> dict[str, float]:
+        """The forces it holds the contact to, N: ``{"fz_ref": …,
+        "fx_max": …, "fy_max": …}`` (Fz → fz_ref < 0, |Fx| ≤ fx_max,
+        |Fy| ≤ fy_max)."""
 
     @property
     def config(self) -> AsmcConfig:
@@ -503,8 +540,10 @@ class Admittance:
         with feed-forward (eq. 37). Arrays are float64.
 
         Raises ControlFault when the tick gives no command (stop
-        the arm: see docs/safety.md) and ValueError on a bad
-        argument (wrong shape or dtype, NaN), naming it."""
+        the arm: see docs/safety.md), a NaN or infinite input among
+        them (the message names it), and ValueError on an argument
+        of the wrong shape or dtype, naming it. ``diagnostics``
+        also holds what the tick read, for ``Recorder.record``."""
 
     def reset(self) -> None:
         """Start over: histories (rates, the fault checks); the ASMC
@@ -513,6 +552,26 @@ class Admittance:
     @property
     def dof(self) -> int:
         """Joint count n of the chain it controls."""
+
+    @property
+    def phase(self) -> str:
+        """The phase the next tick starts in: ``"approach"`` or
+        ``"contact"`` (see ``Diagnostics.phase``; the admittance
+        controller is always in contact)."""
+
+    @property
+    def ts(self) -> float:
+        """The control period ts, s: call ``step`` this often."""
+
+    @property
+    def force_targets(self) -> dict[str, float]:
+        """The forces it holds the contact to, N: ``{"fz_ref": …,
+        "fx_max": …, "fy_max": …}`` (Fz → fz_ref < 0, |Fx| ≤ fx_max,
+        |Fy| ≤ fy_max)."""
+
+    @property
+    def config(self) -> AdmittanceConfig:
+        """A copy of the configuration."""
 
 @final
 class Recorder:
@@ -529,23 +588,13 @@ class Recorder:
     def dof(self) -> int:
         """Joint count n of the ticks it records."""
 
-    def record(
-        self,
-        time: float,
-        q: _Array,
-        qd: _Array,
-        qdd: _Array,
-        qd_command: _Array,
-        wrench: _Array,
-        reference: _Array,
-        diagnostics: Diagnostics,
-    ) -> None:
+    def record(self, time: float, diagnostics: Diagnostics, qd_command: _Array) -> None:
         """Record one tick at ``time`` (s of robot or simulation time, ≥ 0):
-        joint positions ``q`` (rad), velocities ``qd`` (rad/s), the commanded
-        acceleration ``qdd`` (rad/s²) and velocity ``qd_command`` (rad/s),
-        each (n,); the ``wrench`` (6,) the controller read and its
-        ``reference`` pose (6,), as for ``Asmc.step``; and that tick's
-        ``diagnostics``."""
+        what ``diagnostics`` (the second result of that tick's ``step``)
+        holds — the joint state, wrench and reference the controller read,
+        its q̈c and what it computed — and the joint velocity command sent,
+        ``qd_command`` (n,) rad/s (e.g. ``VelocityCommand.update``'s). The
+        tick crosses into Rust once, in ``step``."""
 
     def scene(
         self, time: float, boxes: list[tuple[str, _Array, _Array, _Array, tuple[float, float, float, float]]]
@@ -581,6 +630,65 @@ class Recorder:
 
     def __enter__(self) -> Recorder: ...
     def __exit__(self, *_args: object) -> bool: ...
+
+@final
+class VelocityCommand:
+    """The joint velocity command of a velocity-controlled arm (paper §4.6.1):
+    each tick ``update(qdd)`` integrates the controller's q̈c once,
+    q̇c ← q̇c + ts q̈c, from the command the arm holds (``hold``), never from
+    the measured velocity, with the acceleration clamped to
+    ``max_acceleration`` (rad/s², one number or one per joint), its change to
+    ``max_jerk`` (rad/s³, optional) and the command to the joints' velocity
+    limits (the chain's URDF ``<limit velocity>``, or ``max_velocity``).
+    Once the controller faults, ``stop()`` every tick instead ramps the
+    command to rest within the same limits (``at_rest``; it takes about
+    ``stopping_time`` s). Raises ValueError naming a bad limit or argument
+    and ControlFault on a NaN or infinite ``qdd`` or ``qd``."""
+
+    def __new__(
+        cls,
+        chain: Chain,
+        ts: float,
+        max_acceleration: float | _Array,
+        max_jerk: float | _Array | None = None,
+        max_velocity: float | _Array | None = None,
+    ) -> VelocityCommand: ...
+    def hold(self, qd: _Array) -> None:
+        """Start from the velocity command the arm holds now, ``qd`` (n,)
+        rad/s (clamped to the velocity limits); the acceleration starts at 0."""
+
+    def update(self, qdd: _Array) -> _Array:
+        """The next command (n,) rad/s for the controller's ``qdd`` (n,)
+        rad/s², within the limits."""
+
+    def stop(self) -> _Array:
+        """One tick of the ramp to rest (n,) rad/s: call it every tick once the
+        controller gives no command, until ``at_rest``."""
+
+    @property
+    def command(self) -> _Array:
+        """The current command, shape (n,), rad/s."""
+
+    @property
+    def acceleration(self) -> _Array:
+        """The acceleration of the last tick's change of the command, shape
+        (n,), rad/s²."""
+
+    @property
+    def at_rest(self) -> bool:
+        """Whether every joint's command is 0."""
+
+    @property
+    def stopping_time(self) -> float:
+        """About how long a stop from now takes, s."""
+
+    @property
+    def ts(self) -> float:
+        """The period ts, s."""
+
+    @property
+    def dof(self) -> int:
+        """Joint count n."""
 
 def pseudo_inverse(a: _Array, tolerance: float = 1e-09) -> tuple[_Array, int]:
     """Moore–Penrose pseudoinverse of ``a``, shape (m, n) with n = 6 or 7

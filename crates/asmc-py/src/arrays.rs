@@ -20,8 +20,13 @@ fn describe(obj: &Bound<'_, PyAny>) -> String {
     }
 }
 
-/// A float64 array of shape `(L,)` with finite values.
-pub fn vector<const L: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, L>> {
+/// A float64 array of shape `(L,)`, its values as they are (NaN and
+/// infinities included: for the core's own checks, which name the field
+/// in their `ControlFault`).
+pub fn vector_unchecked<const L: usize>(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+) -> PyResult<SVector<f64, L>> {
     let bad = || {
         PyValueError::new_err(format!(
             "{name}: expected a float64 array of shape ({L},), got {}",
@@ -34,15 +39,22 @@ pub fn vector<const L: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SV
         return Err(bad());
     }
     let mut out = SVector::<f64, L>::zeros();
-    for (i, v) in ro.as_array().iter().enumerate() {
-        if !v.is_finite() {
-            return Err(PyValueError::new_err(format!(
-                "{name}[{i}] is {v}: every element must be finite"
-            )));
-        }
-        out[i] = *v;
+    for (o, v) in out.iter_mut().zip(ro.as_array().iter()) {
+        *o = *v;
     }
     Ok(out)
+}
+
+/// A float64 array of shape `(L,)` with finite values.
+pub fn vector<const L: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SVector<f64, L>> {
+    let out = vector_unchecked::<L>(obj, name)?;
+    match out.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(PyValueError::new_err(format!(
+            "{name}[{i}] is {}: every element must be finite",
+            out[i]
+        ))),
+        None => Ok(out),
+    }
 }
 
 /// A float64 array of shape `(R, C)` with finite values.

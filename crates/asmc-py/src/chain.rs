@@ -9,7 +9,7 @@ use pyo3::prelude::*;
 
 use crate::ChainError;
 use crate::arrays::{matrix_out, vector, vector_out};
-use crate::dof::{DOFS, by_dof, each};
+use crate::dof::{DOFS, by_count, by_dof, each};
 
 by_dof!(
     /// A chain of any supported joint count.
@@ -30,24 +30,27 @@ fn chain_error(e: CoreChainError) -> PyErr {
 }
 
 /// The chain with as many joints as the path from `base` to `tip` has
-/// moving joints, built by `build6` or `build7`.
-fn load(
-    base: &str,
-    tip: &str,
-    build6: impl Fn() -> Result<CoreChain<6>, CoreChainError>,
-    build7: impl Fn() -> Result<CoreChain<7>, CoreChainError>,
-) -> PyResult<AnyChain> {
-    match build7() {
-        Ok(c) => Ok(c.into()),
-        Err(CoreChainError::JointCount { found: 6, .. }) => {
-            build6().map(Into::into).map_err(chain_error)
-        }
-        Err(CoreChainError::JointCount { found, .. }) => Err(ChainError::new_err(format!(
-            "the path from {base:?} to {tip:?} has {found} moving joints; \
-             asmc's Python chains have {DOFS}"
-        ))),
-        Err(e) => Err(chain_error(e)),
-    }
+/// moving joints: `$build`, an expression of `N`, is built once at a probe
+/// count (its error tells the path's count), then at that count.
+macro_rules! load {
+    ($base:expr, $tip:expr, $build:expr) => {{
+        let found = {
+            const N: usize = 1; // a probe: no arm has one joint
+            match $build {
+                Ok(_) => N,
+                Err(CoreChainError::JointCount { found, .. }) => found,
+                Err(e) => return Err(chain_error(e)),
+            }
+        };
+        by_count!(
+            found,
+            $build.map(AnyChain::from).map_err(chain_error),
+            Err(ChainError::new_err(format!(
+                "the path from {:?} to {:?} has {found} moving joints; asmc's Python chains have {DOFS}",
+                $base, $tip
+            )))
+        )
+    }};
 }
 
 /// A serial chain of 6 or 7 joints (its `dof`) between two links of a URDF:
@@ -70,26 +73,15 @@ impl Chain {
     /// ``path`` (joint origins, axes and limits as the URDF gives them).
     #[staticmethod]
     fn from_urdf(path: &str, base: &str, tip: &str) -> PyResult<Self> {
-        load(
-            base,
-            tip,
-            || CoreChain::from_urdf_file(path, base, tip),
-            || CoreChain::from_urdf_file(path, base, tip),
-        )
-        .map(|inner| Self { inner })
+        load!(base, tip, CoreChain::<N>::from_urdf_file(path, base, tip))
+            .map(|inner| Self { inner })
     }
 
     /// The chain from link ``base`` to link ``tip`` of a URDF document
     /// given as a string.
     #[staticmethod]
     fn from_urdf_string(urdf: &str, base: &str, tip: &str) -> PyResult<Self> {
-        load(
-            base,
-            tip,
-            || CoreChain::from_urdf_str(urdf, base, tip),
-            || CoreChain::from_urdf_str(urdf, base, tip),
-        )
-        .map(|inner| Self { inner })
+        load!(base, tip, CoreChain::<N>::from_urdf_str(urdf, base, tip)).map(|inner| Self { inner })
     }
 
     /// Number of moving joints, n (6 or 7): the length of every joint

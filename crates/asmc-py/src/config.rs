@@ -11,7 +11,7 @@ use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::dof::{DOFS, by_dof, each};
+use crate::dof::{DOFS, by_count, by_dof, each, supported};
 
 by_dof!(
     /// An ASMC config for any supported joint count (that of `posture.q0`).
@@ -140,14 +140,15 @@ fn safety_dict<'py>(py: Python<'py>, s: &asmc_core::asmc::Safety) -> PyResult<Bo
 }
 
 /// A new home posture `q0` (one angle per joint, rad) with the gains of `p`.
-fn posture<const M: usize, const N: usize>(p: &Posture<N>, q0: &[f64]) -> Posture<M> {
+fn resized<const M: usize, const K: usize>(p: &Posture<K>, q0: &[f64]) -> Posture<M> {
     Posture {
         q0: SVector::from_column_slice(q0),
         ..p.resized()
     }
 }
 
-/// `posture.q0` from Python: one finite angle per joint, 6 or 7 of them.
+/// `posture.q0` from Python: one finite angle per joint, as many as a
+/// supported joint count.
 fn home(v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     let key = "posture.q0";
     let q0: Vec<f64> = v.extract().map_err(|_| {
@@ -155,7 +156,7 @@ fn home(v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
             "{key}: expected a sequence of {DOFS} numbers (rad, one per joint)"
         ))
     })?;
-    if q0.len() != 6 && q0.len() != 7 {
+    if !supported(q0.len()) {
         return Err(PyValueError::new_err(format!(
             "{key}: expected {DOFS} numbers (rad, one per joint), got {}",
             q0.len()
@@ -164,16 +165,25 @@ fn home(v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
     Ok(q0)
 }
 
-/// `c` with the home posture `q0`, for as many joints as `q0` has.
+/// `c` with the home posture `q0`, for as many joints as `q0` has (one
+/// `home` accepted).
 macro_rules! with_home {
     ($c:expr, $any:ident, $q0:expr) => {{
         let q0: &[f64] = $q0;
-        each!($c, $any, c => if q0.len() == 6 {
-            $any::from(c.with_posture(posture::<6, N>(&c.posture, q0)))
-        } else {
-            $any::from(c.with_posture(posture::<7, N>(&c.posture, q0)))
+        each!($c, $any, c => {
+            let posture = c.posture;
+            by_count!(
+                q0.len(),
+                $any::from(c.with_posture(resized::<N, _>(&posture, q0))),
+                unreachable_count(q0.len(), $any::from(c))
+            )
         })
     }};
+}
+
+/// The value for a joint count `home` has already refused (unchanged).
+fn unreachable_count<T>(_count: usize, unchanged: T) -> T {
+    unchanged
 }
 
 /// Sets a `posture.*` (but `q0`) or `safety.*` key; `false` if `key` is neither.

@@ -10,28 +10,10 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::arrays::{matrix, matrix_any, matrix_out, transpose, vector, vector_out};
-use crate::dof::DOFS;
+use crate::dof::{DOFS, by_count, supported};
 
 /// Rows a task matrix may have.
 const MAX_ROWS: usize = 8;
-
-/// `$body` with the constant `N` set to the joint count `$n` (6 or 7), else
-/// `$other`.
-macro_rules! joints {
-    ($n:expr, $body:expr, $other:expr) => {
-        match $n {
-            6 => {
-                const N: usize = 6;
-                $body
-            }
-            7 => {
-                const N: usize = 7;
-                $body
-            }
-            _ => $other,
-        }
-    };
-}
 
 /// `$body` with the constant `M` set to the row count `$m` (1 to 8).
 macro_rules! rows {
@@ -94,8 +76,7 @@ pub fn pseudo_inverse<'py>(
     let (rows, cols, data) = matrix_any(a, "a")?;
     // (m, n) if the columns can be joints, else (n, m); where both can
     // (e.g. (7, 6)) either reading gives the same result, pinv(Aᵀ) = pinv(A)ᵀ.
-    let joint_count = |k: usize| k == 6 || k == 7;
-    let transposed = !joint_count(cols) && joint_count(rows);
+    let transposed = !supported(cols) && supported(rows);
     let (m, n, raw) = if transposed {
         (cols, rows, transpose(rows, cols, &data))
     } else {
@@ -109,7 +90,7 @@ pub fn pseudo_inverse<'py>(
     if m == 0 || m > MAX_ROWS {
         return Err(bad());
     }
-    joints!(
+    by_count!(
         n,
         rows!(m, {
             let am = SMatrix::<f64, M, N>::from_row_slice(&raw);
@@ -152,7 +133,7 @@ pub fn solve_hierarchy<'py>(
         }
         let (rows, cols, data) = matrix_any(&parts[0], &format!("{name}.A"))?;
         let n = parsed.first().map_or(cols, |(_, c, _, _, _)| *c);
-        if cols != n || !(cols == 6 || cols == 7) || rows == 0 || rows > MAX_ROWS {
+        if cols != n || !supported(cols) || rows == 0 || rows > MAX_ROWS {
             return Err(PyValueError::new_err(format!(
                 "{name}.A: expected shape (m, n), n = {} joints, 1 <= m <= {MAX_ROWS}, got ({rows}, {cols})",
                 if level == 0 {
@@ -180,7 +161,7 @@ pub fn solve_hierarchy<'py>(
         parsed.push((rows, cols, data, parts[1].clone(), mask));
     }
     let n = parsed.first().map_or(7, |(_, c, _, _, _)| *c);
-    joints!(
+    by_count!(
         n,
         {
             let mut h = Hierarchy::<N>::new(tolerance).map_err(value_error)?;
@@ -216,7 +197,7 @@ pub fn with_jacobian_error<'py>(
         )));
     }
     let (_, cols, _) = matrix_any(jn, "jn")?;
-    joints!(
+    by_count!(
         cols,
         {
             let jn = matrix::<6, N>(jn, "jn")?;

@@ -9,6 +9,7 @@
 
 mod arrays;
 mod chain;
+mod command;
 mod config;
 mod controller;
 mod dof;
@@ -53,6 +54,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<config::AsmcConfig>()?;
     m.add_class::<config::AdmittanceConfig>()?;
     m.add_class::<recorder::Recorder>()?;
+    m.add_class::<command::VelocityCommand>()?;
     m.add_function(wrap_pyfunction!(hierarchy::pseudo_inverse, m)?)?;
     m.add_function(wrap_pyfunction!(hierarchy::with_jacobian_error, m)?)?;
     m.add_function(wrap_pyfunction!(hierarchy::solve_hierarchy, m)?)?;

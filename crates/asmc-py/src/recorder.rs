@@ -10,7 +10,7 @@ use crate::AsmcError;
 use crate::arrays::vector;
 use crate::chain::{AnyChain, Chain};
 use crate::controller::{AnyDiagnostics, Diagnostics};
-use crate::dof::{DOFS, by_dof, each};
+use crate::dof::{DOFS, by_count, by_dof, each, each_pair};
 
 by_dof!(
     /// A recorder of ticks of any supported joint count.
@@ -25,28 +25,33 @@ impl AnyRecorder {
         metadata: &BTreeMap<String, String>,
         chain: Option<&AnyChain>,
     ) -> PyResult<Self> {
-        let bad = || PyValueError::new_err(format!("dof: {DOFS} joints, not {dof}"));
-        let r = match (dof, chain) {
-            (6, Some(AnyChain::J6(c))) => {
-                BackgroundRecorder::create(path, metadata, Some(c.clone()), QUEUE).map(Self::from)
-            }
-            (7, Some(AnyChain::J7(c))) => {
-                BackgroundRecorder::create(path, metadata, Some(c.clone()), QUEUE).map(Self::from)
-            }
-            (6, None) => {
-                BackgroundRecorder::<6>::create(path, metadata, None, QUEUE).map(Self::from)
-            }
-            (7, None) => {
-                BackgroundRecorder::<7>::create(path, metadata, None, QUEUE).map(Self::from)
-            }
-            (_, Some(c)) => {
-                return Err(PyValueError::new_err(format!(
-                    "dof: {dof} joints, but the chain has {}",
-                    c.dof()
-                )));
-            }
-            _ => return Err(bad()),
-        };
+        if let Some(c) = chain.filter(|c| c.dof() != dof) {
+            return Err(PyValueError::new_err(format!(
+                "dof: {dof} joints, but the chain has {}",
+                c.dof()
+            )));
+        }
+        let r = by_count!(
+            dof,
+            {
+                let chain = match chain {
+                    Some(c) => Some(
+                        <&asmc_core::Chain<N>>::try_from(c)
+                            .map_err(|found| {
+                                PyValueError::new_err(format!(
+                                    "dof: {dof} joints, but the chain has {found}"
+                                ))
+                            })?
+                            .clone(),
+                    ),
+                    None => None,
+                };
+                BackgroundRecorder::<N>::create(path, metadata, chain, QUEUE).map(Self::from)
+            },
+            return Err(PyValueError::new_err(format!(
+                "dof: {DOFS} joints, not {dof}"
+            )))
+        );
         r.map_err(io)
     }
     fn record_scene(&mut self, time: f64, boxes: Vec<SceneBox>) -> asmc_mcap::Result<()> {
@@ -144,63 +149,40 @@ impl Recorder {
     }
 
     /// Record one tick at ``time`` (s of robot or simulation time, ≥ 0):
-    /// joint positions ``q`` (rad), velocities ``qd`` (rad/s), the commanded
-    /// acceleration ``qdd`` (rad/s²) and velocity ``qd_command`` (rad/s),
-    /// each (n,); the ``wrench`` (6,) the controller read and its
-    /// ``reference`` pose (6,), as for ``Asmc.step``; and that tick's
-    /// ``diagnostics``.
-    #[allow(clippy::too_many_arguments)] // the Python signature
+    /// what ``diagnostics`` (the second result of that tick's ``step``)
+    /// holds — the joint state, wrench and reference the controller read,
+    /// its q̈c and what it computed — and the joint velocity command sent,
+    /// ``qd_command`` (n,) rad/s (e.g. ``VelocityCommand.update``'s). The
+    /// tick crosses into Rust once, in ``step``.
     fn record(
         &mut self,
         time: f64,
-        q: &Bound<'_, PyAny>,
-        qd: &Bound<'_, PyAny>,
-        qdd: &Bound<'_, PyAny>,
-        qd_command: &Bound<'_, PyAny>,
-        wrench: &Bound<'_, PyAny>,
-        reference: &Bound<'_, PyAny>,
         diagnostics: &Diagnostics,
+        qd_command: &Bound<'_, PyAny>,
     ) -> PyResult<()> {
         if !time.is_finite() || time < 0.0 {
             return Err(PyValueError::new_err(format!(
                 "time: must be finite and >= 0, not {time}"
             )));
         }
-        let (wrench, reference) = (
-            vector::<6>(wrench, "wrench")?,
-            vector::<6>(reference, "reference")?,
-        );
         let rec = self.open()?;
-        let dof = rec.dof();
-        macro_rules! record {
-            ($rec:expr, $diagnostics:expr) => {{
-                let (q, qd, qdd, qd_command) = (
-                    vector(q, "q")?,
-                    vector(qd, "qd")?,
-                    vector(qdd, "qdd")?,
-                    vector(qd_command, "qd_command")?,
-                );
-                let tick = Tick {
-                    time,
-                    q: &q,
-                    qd: &qd,
-                    qdd: &qdd,
-                    qd_command: &qd_command,
-                    wrench: &wrench,
-                    reference: &reference,
-                    diagnostics: $diagnostics,
-                };
-                $rec.record(&tick).map_err(io)
-            }};
-        }
-        match (rec, &diagnostics.inner) {
-            (AnyRecorder::J6(r), AnyDiagnostics::J6(d)) => record!(r, d),
-            (AnyRecorder::J7(r), AnyDiagnostics::J7(d)) => record!(r, d),
-            (_, d) => Err(PyValueError::new_err(format!(
-                "diagnostics: of a {}-joint controller, but the recorder records {dof} joints",
-                d.dof()
-            ))),
-        }
+        each_pair!(rec, AnyRecorder, r, &diagnostics.inner, AnyDiagnostics, t => {
+            let qd_command = vector::<N>(qd_command, "qd_command")?;
+            let reference = t.input.reference.pose();
+            r.record(&Tick {
+                time,
+                q: &t.input.q,
+                qd: &t.input.qd,
+                qdd: &t.output.qdd,
+                qd_command: &qd_command,
+                wrench: &t.input.wrench,
+                reference: &reference,
+                diagnostics: &t.output.diagnostics,
+            })
+            .map_err(io)
+        }, |recorded, given| Err(PyValueError::new_err(format!(
+            "diagnostics: of a {given}-joint controller, but the recorder records {recorded} joints"
+        ))))
     }
 
     /// ``/scene`` at ``time`` (s): boxes as ``(id, position (3,) m,

@@ -61,6 +61,11 @@ class Arm:
     servo_kp: tuple[float, ...]
     #: The plate's centre relative to the tool tip at home (base x, y), m.
     plate_offset: tuple[float, float]
+    #: Joint acceleration limits of the velocity command, rad/s², and its
+    #: jerk limits, rad/s³ (None: not published; see
+    #: :data:`DEFAULT_MAX_ACCELERATION`).
+    max_acceleration: tuple[float, ...] | None = None
+    max_jerk: tuple[float, ...] | None = None
     #: Where the numbers come from.
     sources: tuple[str, ...] = ()
 
@@ -70,8 +75,36 @@ class Arm:
         return len(self.joints)
 
     def chain(self) -> asmc.Chain:
-        """The arm's chain from its base to the tool tip."""
-        return asmc.Chain.from_urdf(str(self.urdf), self.base, self.tip)
+        """The arm's chain from its base to the tool tip (built once)."""
+        return _chain(str(self.urdf), self.base, self.tip)
+
+    def velocity_command(self, ts: float) -> asmc.VelocityCommand:
+        """A velocity command for this arm at period `ts` (s): the URDF's
+        velocity limits, the arm's acceleration and jerk limits."""
+        acceleration = np.array(self.max_acceleration) if self.max_acceleration else DEFAULT_MAX_ACCELERATION
+        jerk = np.array(self.max_jerk) if self.max_jerk else None
+        return asmc.VelocityCommand(self.chain(), ts, acceleration, max_jerk=jerk)
+
+
+#: The velocity command's acceleration limit where an arm publishes none
+#: (the Sawyer, the UR5e, the Gen3; the Sawyer's MoveIt configuration plans
+#: at 2 rad/s², a planning default, not a limit of its joints), rad/s²: above
+#: every peak q̈c of the shipped scenarios that do not fault (14 rad/s²,
+#: `fault-spike`), so the limiter never acts in them. Not a property of any
+#: arm: a driver sets its own arm's.
+DEFAULT_MAX_ACCELERATION = 50.0
+
+
+def _chain(urdf: str, base: str, tip: str) -> asmc.Chain:
+    """The chain of a URDF between two links, read once (a chain is
+    immutable, so one serves every run)."""
+    key = (urdf, base, tip)
+    if key not in _CHAINS:
+        _CHAINS[key] = asmc.Chain.from_urdf(urdf, base, tip)
+    return _CHAINS[key]
+
+
+_CHAINS: dict[tuple[str, str, str], asmc.Chain] = {}
 
 
 def names() -> list[str]:
@@ -117,6 +150,8 @@ def _parse(name: str, path: Path) -> Arm:
         home=_floats(sim, "home", len(joints), where),
         servo_kp=_floats(sim, "servo_kp", len(joints), where),
         plate_offset=_floats(sim, "plate_offset", 2, where),  # type: ignore[arg-type]
+        max_acceleration=_optional(data.get("limits", {}), "acceleration", len(joints), where),
+        max_jerk=_optional(data.get("limits", {}), "jerk", len(joints), where),
         sources=tuple(map(str, data.get("sources", ()))),
     )
     chain = arm.chain()
@@ -133,6 +168,16 @@ def _parse(name: str, path: Path) -> Arm:
     if min(arm.servo_kp) <= 0:
         raise ArmError(f"{where}: sim.servo_kp: gains must be > 0")
     return arm
+
+
+def _optional(table: dict, key: str, length: int, where: str) -> tuple[float, ...] | None:
+    """`table[key]` as `length` numbers > 0, or None where it is absent."""
+    if key not in table:
+        return None
+    values = _floats(table, key, length, where)
+    if min(values) <= 0:
+        raise ArmError(f"{where}: limits.{key}: limits must be > 0")
+    return values
 
 
 def _floats(table: dict, key: str, length: int, where: str) -> tuple[float, ...]:

@@ -22,7 +22,9 @@ defaults are the Sawyer's, :data:`SAWYER`):
 - ``servo_bandwidth`` (in :mod:`asmc.sim.scene`): the servos' speed.
 - ``velocity_command``: ``"integrated"`` (a pure integrator of q̈c, the
   default) or ``"from-state"`` (the joint velocity read plus Ts q̈c); see
-  :meth:`Loop.velocity_command`.
+  :meth:`Loop.velocity_command`. Either way the command is the core's
+  :class:`asmc.VelocityCommand`, within the arm's velocity and acceleration
+  limits (:meth:`asmc.sim.arms.Arm.velocity_command`).
 
 What a Sawyer driven through its SDK in joint velocity mode has, from
 public documentation (Rethink Robotics, Intera SDK wiki, "Arm Control
@@ -54,6 +56,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
+    import asmc
     from asmc.sim.scene import ForceTorqueSensor, Scene
 
 #: The Sawyer's and the Net F/T's loop (see the module docs), as scene keys.
@@ -139,9 +142,11 @@ class Loop:
     With no latency and no sampling it reads the scene directly.
 
     `steps` physics steps make one controller tick; `wrench` is the
-    sensor's reading at the start."""
+    sensor's reading at the start; `command` turns q̈c into the joint
+    velocity command (default: the arm's,
+    :meth:`asmc.sim.arms.Arm.velocity_command`, at the tick's period)."""
 
-    def __init__(self, scene: Scene, steps: int, wrench: np.ndarray):
+    def __init__(self, scene: Scene, steps: int, wrench: np.ndarray, command: asmc.VelocityCommand | None = None):
         c, dt = scene.config, scene.config.timestep
         self.scene = scene
         self.commands = CommandQueue(to_steps(c.command_latency, dt), steps, scene.dof)
@@ -155,18 +160,20 @@ class Loop:
         if self.filtered is not None:
             self.wrenches.push(wrench[None])
         self.integrated = c.velocity_command == "integrated"
-        self._command = np.zeros(scene.dof)  # what the servos held while the scene settled
+        # The servos held zero while the scene settled: the command starts there.
+        self.command = command if command is not None else scene.arm.velocity_command(steps * dt)
 
-    def velocity_command(self, qd: np.ndarray, qdd: np.ndarray, ts: float) -> np.ndarray:
+    def velocity_command(self, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
         """The joint velocity command for the controller's `qdd` (§4.6.1:
-        q̈c integrated once for velocity-controlled joints). Integrated, it
-        is the previous command plus `ts · qdd`, independent of how old the
-        reading `qd` is; from the state, `qd + ts · qdd`: with a joint state
-        10 ms old (the Sawyer's loop) that costs the circle's tracking ten
-        times (0.4 → 5 mm RMS, docs/lateral-force-bound.md)."""
-        base = self._command if self.integrated else qd
-        self._command = base + ts * np.asarray(qdd, dtype=float)
-        return self._command.copy()
+        q̈c integrated once for velocity-controlled joints), within the
+        arm's limits (:class:`asmc.VelocityCommand`). Integrated, it is the
+        previous command plus Ts · `qdd`, independent of how old the reading
+        `qd` is; from the state, `qd` + Ts · `qdd`: with a joint state 10 ms
+        old (the Sawyer's loop) that costs the circle's tracking ten times
+        (0.4 → 5 mm RMS, docs/lateral-force-bound.md)."""
+        if not self.integrated:
+            self.command.hold(np.asarray(qd, dtype=float))
+        return self.command.update(np.asarray(qdd, dtype=float))
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """q, q̇ as the controller reads them now."""

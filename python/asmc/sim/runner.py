@@ -117,7 +117,7 @@ def run(
     sensor = ForceTorqueSensor(
         scene, cutoff_hz=s.sensor["cutoff_hz"], noise=s.sensor["noise"], bias=s.sensor["bias"], seed=s.seed
     )
-    chain = asmc.Chain.from_urdf(str(scene.config.urdf), scene.arm.base, scene.arm.tip)
+    chain = scene.arm.chain()
     ctl = asmc.Asmc(chain, cfg) if isinstance(cfg, asmc.AsmcConfig) else asmc.Admittance(chain, cfg)
     ts = float(cfg["ts"])
     steps = round(ts / scene.config.timestep)  # a whole number: Scenario.validate checks it
@@ -176,15 +176,14 @@ def run(
                 w = faulty.read(t, w)  # what the controller reads (the physics is untouched)
             try:
                 qdd, diag = ctl.step(q, qd, w, p_ref)
-            except (asmc.ControlFault, ValueError) as e:  # a refused tick; a NaN input is a ValueError
-                reason = str(e) if isinstance(e, asmc.ControlFault) else f"{e}: no command; stop the arm"
-                tr.faults.append(f"t = {t:.2f} s: {reason}")
+            except asmc.ControlFault as e:  # a refused tick (a NaN input among them)
+                tr.faults.append(f"t = {t:.2f} s: {e}")
                 if rec:
-                    rec.log(t, "error", f"fault, arm stopped: {reason}")
+                    rec.log(t, "error", f"fault, arm stopped: {e}")
                 break
-            command = loop.velocity_command(qd, qdd, ts)
+            command = loop.velocity_command(qd, qdd)
             if rec:
-                rec.record(t, q, qd, qdd, command, w, p_ref, diag)
+                rec.record(t, diag, command)
                 while events and events[0][0] <= t:
                     rec.log(t, "info", events.pop(0)[1])
                 if tick % SCENE_EVERY == 0:

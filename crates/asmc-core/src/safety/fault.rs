@@ -80,7 +80,9 @@ pub enum Fault {
 impl fmt::Display for Fault {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Self::NonFinite { field, index } => write!(f, "`{field}[{index}]` is NaN or infinite"),
+            Self::NonFinite { field, index } => {
+                write!(f, "`{field}[{index}]` is NaN or infinite; stop the arm")
+            }
             Self::Singular {
                 rank,
                 rows,
