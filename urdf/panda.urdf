@@ -7,6 +7,7 @@
   file, not this one. Joint origins from the manufacturer's DH table, limits
   and masses as published, sources:
     - Franka Control Interface documentation, 'Robot and interface specifications': Denavit-Hartenberg parameters, joint position, velocity and torque limits (https://frankaemika.github.io/docs/control_parameters.html)
+    - joint acceleration and jerk limits: libfranka, include/franka/rate_limiting.h (kMaxJointAcceleration, kMaxJointJerk)
     - link masses: C. Gaz, M. Cognetti, A. Oliva, P. Robuffo Giordano, A. De Luca, 'Dynamic identification of the Franka Emika Panda robot with retrieval of feasible parameters using penalty-based optimization', IEEE RA-L 4(4), 2019
   Centres of mass where not published and all inertias are approximations
   (solid cylinders); shapes are simple primitives of our own (no meshes).
