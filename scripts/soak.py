@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from asmc.sim import Scenario, run
+from asmc.sim.logs import read
 from asmc.sim.metrics import ROWS
-from asmc.sim.report import read
 
 PERIOD = 250.0  # s: the dynamic scenario's script
 

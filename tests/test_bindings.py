@@ -145,10 +145,42 @@ def test_configs_are_dicts_validated_on_every_change():
         asmc.AsmcConfig.from_dict({"nope": 1})
     with pytest.raises(ValueError, match=re.escape("targets.fz_ref")):
         asmc.AsmcConfig.from_dict({"targets": {"fz_ref": 3.0}})
-    with pytest.raises(ValueError, match="weights: expected 5 numbers"):
+    with pytest.raises(ValueError, match="weights: expected sequence of length 5, got 2"):
         asmc.AsmcConfig.from_dict({"weights": [1.0, 2.0]})
     with pytest.raises(KeyError):
         c["no.such"]
+
+
+def test_every_config_key_comes_from_the_core_and_errors_name_it():
+    """The dict is the core structs' serde form (a key is written once, in
+    Rust); what serde would pass over is refused too, naming the key."""
+    c = asmc.AsmcConfig.sawyer()
+    cases = [
+        ("tracking.normal_rows", "sideways", "tracking.normal_rows: unknown variant `sideways`"),
+        ("approach.lost_ticks", True, "approach.lost_ticks: expected a number, not a bool"),
+        ("rate_filter_hz", True, "rate_filter_hz: expected a number or None, not a bool"),
+        ("gain_modes", [{"mode": "fixed", "mu": 1.0}] * 5, 'unknown config key "gain_modes[0].mu"'),
+        ("gain_modes", [{"mode": "sometimes"}] * 5, "gain_modes[0].mode: unknown variant `sometimes`"),
+        ("safety.frozen_ticks", -1, "safety.frozen_ticks: OverflowError: out of range"),
+        ("tracking", 1.0, "tracking: is a table of keys"),
+    ]
+    for key, value, message in cases:
+        with pytest.raises(ValueError, match=re.escape(message)):
+            c[key] = value
+    assert c.to_dict() == asmc.AsmcConfig.sawyer().to_dict()  # every refused change left it as it was
+    c["gain_modes"] = [{"mode": "adaptive"}] + [{"mode": "fixed"}] * 4  # μ and the window default to the paper's
+    assert c["gain_modes"][:2] == [{"mode": "adaptive", "mu": 0.02, "window": 1}, {"mode": "fixed"}]
+    c["rate_filter_hz"] = 10
+    assert c["rate_filter_hz"] == 10.0
+    # The joint count follows posture.q0; every other key carries over.
+    c["posture.q0"] = [0.0] * 6
+    assert c.dof == 6 and c["rate_filter_hz"] == 10.0
+    assert sorted(asmc.AsmcConfig.from_dict(c.to_dict()).to_dict()) == sorted(c.to_dict())
+    import pickle
+
+    for config in (c, asmc.AdmittanceConfig.paper()):
+        back = pickle.loads(pickle.dumps(config))
+        assert type(back) is type(config) and back.to_dict() == config.to_dict() and back.dof == config.dof
     a = asmc.AdmittanceConfig.paper()
     assert a["md"] == [37.0, 37.0, 48.0, 1.0, 1.0, 1.0]
     with pytest.raises(ValueError, match="kd"):

@@ -11,8 +11,8 @@ import pytest
 
 from asmc.sim import Scenario, run
 from asmc.sim.faults import AXES, FaultError, Sensor, parse
+from asmc.sim.logs import read
 from asmc.sim.metrics import summary
-from asmc.sim.report import read
 from asmc.sim.scenario import ScenarioError, names
 
 #: scenario → (status, the fault's text, when it stops: (from, to) s).

@@ -12,7 +12,7 @@ from matplotlib.image import imread
 
 from asmc.sim import Scenario, run
 from asmc.sim.figures import FIGURES, Run, forces, path, run_figures, save
-from asmc.sim.report import read, rpy_from_quaternion
+from asmc.sim.logs import read, rpy_from_quaternion
 
 
 @pytest.fixture(scope="module")

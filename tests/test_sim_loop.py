@@ -3,12 +3,14 @@ age and sampling, the wrench's age, and the servos' bandwidth."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from asmc.sim import ForceTorqueSensor, Scenario, Scene, SceneConfig, run
 from asmc.sim.arms import DEFAULT_MAX_ACCELERATION
-from asmc.sim.loop import IDEAL, SAWYER, CommandQueue, Delay, Loop
+from asmc.sim.loop import IDEAL, SAWYER, CommandQueue, Delay, Loop, LoopConfig
 from asmc.sim.scenario import ScenarioError
 
 STEPS = 10  # physics steps per 20 ms tick
@@ -53,13 +55,13 @@ def test_commands_reach_the_servos_after_their_latency():
     assert acting.tolist() == [0.0] * 13 + [1.0] * 10 + [2.0] * 7
 
 
-def settled(config: SceneConfig) -> tuple[Scene, ForceTorqueSensor, Loop]:
+def settled(config: SceneConfig, loop: LoopConfig = SAWYER) -> tuple[Scene, ForceTorqueSensor, Loop]:
     scene = Scene.build(config)
     sensor = ForceTorqueSensor(scene)
     sd = np.empty((50, scene.model.nsensordata))
     scene.advance(np.zeros(7), mocap(scene, 50), sd)
     sensor.update_block(sd)
-    return scene, sensor, Loop(scene, STEPS, sensor.filtered.copy())
+    return scene, sensor, Loop(scene, STEPS, sensor.filtered.copy(), loop)
 
 
 def mocap(scene: Scene, steps: int = STEPS) -> np.ndarray:
@@ -69,9 +71,9 @@ def mocap(scene: Scene, steps: int = STEPS) -> np.ndarray:
     return scene.mocap_controls(pos[:, scene.mocap_ids], quat[:, scene.mocap_ids])
 
 
-def velocity_response(config: SceneConfig, ticks: int = 3) -> np.ndarray:
+def velocity_response(config: SceneConfig, ticks: int = 3, loop_config: LoopConfig = IDEAL) -> np.ndarray:
     """Joint 3's velocity per physics step after a 0.2 rad/s command at tick 0."""
-    scene, _, loop = settled(config)
+    scene, _, loop = settled(config, loop_config)
     sd = np.empty((STEPS, scene.model.nsensordata))
     state = np.empty((STEPS, scene.state_size))
     out = []
@@ -85,9 +87,9 @@ def velocity_response(config: SceneConfig, ticks: int = 3) -> np.ndarray:
 
 
 def test_a_command_latency_delays_the_servos_response_by_it():
-    free = SceneConfig(preload=-0.05, **IDEAL)  # off the plate
+    free = SceneConfig(preload=-0.05)  # off the plate
     now = velocity_response(free)
-    late = velocity_response(SceneConfig(preload=-0.05, **IDEAL | {"command_latency": 0.004}))
+    late = velocity_response(free, loop_config=replace(IDEAL, command_latency=0.004))
     assert np.abs(late[:2]).max() < 1e-6 < now[1]  # nothing moves for 2 steps
     assert late[2:] == pytest.approx(now[:-2], abs=1e-6)
 
@@ -104,11 +106,8 @@ def test_the_full_state_rows_are_the_joints_after_each_step():
 def test_the_controller_reads_the_joint_state_as_old_as_the_loop_makes_it():
     """With 2 ms latency the reading is the state 1 step before the tick;
     with 100 Hz sampling on top, the sample 5 steps before it."""
-    for config, back in (
-        (SceneConfig(preload=-0.05, **IDEAL | {"state_latency": 0.002}), 1),
-        (SceneConfig(preload=-0.05, **SAWYER), 5),
-    ):
-        scene, sensor, loop = settled(config)
+    for config, back in ((replace(IDEAL, state_latency=0.002), 1), (SAWYER, 5)):
+        scene, sensor, loop = settled(SceneConfig(preload=-0.05), config)
         sd = np.empty((STEPS, scene.model.nsensordata))
         for _ in range(3):
             loop.advance(np.full(7, 0.1), mocap(scene), sd, sensor)
@@ -120,8 +119,8 @@ def test_the_controller_reads_the_joint_state_as_old_as_the_loop_makes_it():
 
 
 def test_the_controller_reads_the_wrench_as_old_as_the_loop_makes_it():
-    scene, sensor, loop = settled(SceneConfig(preload=0.0017, **IDEAL | {"sensor_latency": 0.006}))
-    twin, twin_sensor, _ = settled(SceneConfig(preload=0.0017, **IDEAL))
+    scene, sensor, loop = settled(SceneConfig(preload=0.0017), replace(IDEAL, sensor_latency=0.006))
+    twin, twin_sensor, _ = settled(SceneConfig(preload=0.0017), IDEAL)
     sd, twin_sd = np.empty((STEPS, scene.model.nsensordata)), np.empty((STEPS, twin.model.nsensordata))
     filtered = np.empty((STEPS, 6))
     for _ in range(3):
@@ -154,19 +153,21 @@ def test_servo_bandwidth_scales_the_velocity_step_response_in_time(scale):
         qd = velocity_response(config, ticks=10)
         return float(np.argmax(qd >= 0.9 * 0.2) + 1) * config.timestep
 
-    base = t90(SceneConfig(preload=-0.05, **IDEAL))
-    scaled = t90(SceneConfig(preload=-0.05, servo_bandwidth=scale, **IDEAL))
+    base = t90(SceneConfig(preload=-0.05))
+    scaled = t90(SceneConfig(preload=-0.05, servo_bandwidth=scale))
     assert scaled == pytest.approx(base / scale, rel=0.2, abs=0.002), (base, scaled)
 
 
 @pytest.mark.parametrize(
     ("override", "message"),
     [
-        ({"scene.command_latency": -0.001}, "scene.command_latency: must be ≥ 0"),
-        ({"scene.sensor_latency": 2.0}, "scene.sensor_latency: 2.0 s is more than 1.0 s"),
-        ({"scene.state_rate_hz": 1000.0}, "faster than the physics (500 Hz)"),
+        ({"loop.command_latency": -0.001}, "loop.command_latency: must be a finite number ≥ 0"),
+        ({"loop.sensor_latency": 2.0}, "loop.sensor_latency: 2.0 s is more than 1.0 s"),
+        ({"loop.state_rate_hz": 1000.0}, "faster than the physics (500 Hz)"),
         ({"scene.servo_bandwidth": 0.0}, "scene.servo_bandwidth: must be > 0"),
-        ({"scene.velocity_command": "euler"}, "scene.velocity_command: expected one of 'integrated', 'from-state'"),
+        ({"loop.velocity_command": "euler"}, "loop.velocity_command: expected one of 'integrated', 'from-state'"),
+        ({"loop.latency": 0.1}, "loop.latency: unknown key"),
+        ({"scene.command_latency": 0.004}, "scene.command_latency: a key of the loop now: set loop.command_latency"),
     ],
 )
 def test_bad_loop_settings_are_refused(override, message):
@@ -175,14 +176,16 @@ def test_bad_loop_settings_are_refused(override, message):
     assert message in str(e.value)
 
 
-def as_keys(loop: dict) -> dict:
+def as_keys(loop: LoopConfig) -> dict:
     """A loop (:data:`SAWYER`, :data:`IDEAL`) as scenario keys."""
-    return {f"scene.{k}": v for k, v in loop.items()}
+    return {f"loop.{k}": v for k, v in loop.keys().items()}
 
 
-def test_the_scene_runs_the_sawyers_loop_by_default():
-    assert {k: getattr(SceneConfig(), k) for k in SAWYER} == SAWYER
-    assert {k: getattr(Scenario.load("circle").scene_config(), k) for k in SAWYER} == SAWYER
+def test_a_scenario_runs_the_sawyers_loop_by_default():
+    assert LoopConfig() == SAWYER
+    assert SAWYER.command_latency == 0.004 and SAWYER.state_rate_hz == 100.0
+    assert Scenario.load("circle").resolve().loop == SAWYER
+    assert Scenario.load("circle", as_keys(IDEAL)).resolve().loop == IDEAL
 
 
 def test_a_run_with_the_sawyers_loop_holds_the_force_and_is_deterministic():
@@ -244,7 +247,7 @@ def test_the_velocity_command_integrates_the_acceleration_or_adds_it_to_the_stat
     the command is the running sum of Ts q̈c from the command the servos held
     (0), whatever the reading; from the state, the reading plus Ts q̈c."""
     integrated = settled(SceneConfig(preload=-0.05))[2]
-    from_state = settled(SceneConfig(preload=-0.05, velocity_command="from-state"))[2]
+    from_state = settled(SceneConfig(preload=-0.05), replace(SAWYER, velocity_command="from-state"))[2]
     qdd = [np.arange(7.0), -2.0 * np.arange(7.0)]
     stale = np.full(7, 0.3)  # a reading that has nothing to do with the commands
     a = [integrated.velocity_command(stale, x) for x in qdd]
@@ -263,7 +266,7 @@ def test_with_the_sawyers_loop_an_integrated_command_keeps_the_tracking_a_comman
     the full circle: 5 mm RMS against 0.4 mm integrated)."""
     setting = {"duration": 10.0}
     integrated = run(Scenario.load("circle", setting)).metrics()
-    from_state = run(Scenario.load("circle", setting | {"scene.velocity_command": "from-state"})).metrics()
+    from_state = run(Scenario.load("circle", setting | {"loop.velocity_command": "from-state"})).metrics()
     assert integrated["faults"] == [] and from_state["faults"] == []
     assert integrated["tracking_rms"] < 0.001 < 0.003 < from_state["tracking_rms"], (integrated, from_state)
     assert abs(integrated["fz_mean"] + 15.0) < 1.0, integrated

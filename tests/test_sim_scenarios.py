@@ -327,8 +327,8 @@ def test_runs_are_deterministic_for_a_seed():
 def test_a_recorded_run_reads_back_and_reports_the_same_metrics(tmp_path):
     from mcap.reader import make_reader
 
+    from asmc.sim.logs import read
     from asmc.sim.metrics import metrics
-    from asmc.sim.report import read
 
     path = tmp_path / "run.mcap"
     s = Scenario.load("dynamic", {"duration": 36.0})  # obstacle 0 slides in at 30–33 s
@@ -446,7 +446,7 @@ def test_a_faulted_run_exits_1_and_keeps_its_log(tmp_path):
 
 
 def test_a_run_that_dies_keeps_its_log_and_says_why(tmp_path):
-    from asmc.sim.report import read
+    from asmc.sim.logs import read
 
     def interrupt(fraction: float) -> None:
         if fraction >= 0.5:

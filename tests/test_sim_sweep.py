@@ -360,7 +360,7 @@ def test_record_keeps_the_logs_asked_for(tmp_path):
     assert [p.stem for p in (tmp_path / "f" / "runs").glob("*.mcap")] == [table.loc[1, "id"]]
     table = sweep("circle", grid=grid, overrides=SHORT, out=tmp_path / "a", record="all", jobs=1, progress=False)
     assert sorted(p.stem for p in (tmp_path / "a" / "runs").glob("*.mcap")) == sorted(table["id"])
-    from asmc.sim.report import read
+    from asmc.sim.logs import read
 
     traces, _, meta = read(tmp_path / "a" / "runs" / f"{table.loc[0, 'id']}.mcap")
     assert len(traces.t) == 50 and meta["scenario"] == "circle"

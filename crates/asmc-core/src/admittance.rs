@@ -45,6 +45,11 @@ use crate::{Chain, Controller, Kinematics};
 /// Parameters of [`Admittance`], SI units; [`AdmittanceConfig::paper`] holds
 /// §7.1.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct AdmittanceConfig<const N: usize> {
     /// Control period, s.
     pub ts: f64,

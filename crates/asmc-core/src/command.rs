@@ -44,6 +44,11 @@ const LAND: f64 = 1.0 + 1e-9;
 /// Per-joint limits of a velocity command (rad and s for revolute joints,
 /// m for prismatic ones).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct CommandLimits<const N: usize> {
     /// Largest `|q̇c|`, rad/s (> 0; infinite: none).
     pub velocity: SVector<f64, N>,

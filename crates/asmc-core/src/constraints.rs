@@ -40,6 +40,11 @@ pub const LEVEL1_WRENCH_AXES: [usize; LEVEL1_ROWS] = [2, 3, 4, 0, 1];
 
 /// The parameters of the level-1 constraints.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct ContactTargets {
     /// `Fz,ref`, N (negative: pressing, see the crate's wrench convention).
     pub fz_ref: f64,

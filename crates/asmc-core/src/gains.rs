@@ -47,6 +47,11 @@ pub enum ConstraintKind {
 
 /// How the weight of a constraint evolves.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, tag = "mode", rename_all = "snake_case")
+)]
 pub enum GainMode {
     /// Fixed switching gain (FSG): the weight never changes.
     Fixed,
@@ -55,10 +60,24 @@ pub enum GainMode {
     /// (1 ..= [`MAX_WINDOW`]; 1 is the paper's rule).
     Adaptive {
         /// `μ` of eqs. (21)–(22), 1/s.
+        #[cfg_attr(feature = "serde", serde(default = "default_mu"))]
         mu: f64,
         /// Ticks over which a crossing counts (§3.6.2).
+        #[cfg_attr(feature = "serde", serde(default = "default_window"))]
         window: usize,
     },
+}
+
+/// The paper's `μ` (§6.1), where a config leaves it out.
+#[cfg(feature = "serde")]
+fn default_mu() -> f64 {
+    0.02
+}
+
+/// The paper's rule, one tick, where a config leaves the window out.
+#[cfg(feature = "serde")]
+fn default_window() -> usize {
+    1
 }
 
 /// Why a gain could not be built.

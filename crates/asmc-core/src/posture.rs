@@ -7,6 +7,11 @@ use crate::error::{ConfigError, non_negative};
 
 /// Level-3 home posture, eq. (38).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Posture<const N: usize> {
     /// `K3,v`, 1/s.
     pub kv: f64,

@@ -152,7 +152,7 @@ fn non_finite_states_name_the_argument_and_index() {
             index: 4
         }
     );
-    assert_eq!(e.to_string(), "`q[4]` is NaN or infinite; stop the arm");
+    assert_eq!(e.to_string(), "`q[4]` is NaN or infinite");
     assert!(chain.pose(&q).is_err());
     let mut qd = SVector::<f64, 7>::zeros();
     qd[6] = f64::INFINITY;

@@ -2,16 +2,21 @@
 //! every field readable and writable by its dotted key
 //! (`config["tracking.kv"] = 4.0`), to and from a plain nested dict, and
 //! validated on every change (a `ValueError` names the bad field).
+//!
+//! Every key is written once, in the core's structs: their serde form
+//! (feature `serde` of `asmc-core`) is the dict, read and written through
+//! pythonize, so a new field needs no code here. A config's joint count is
+//! the length of its `posture.q0`.
 
 use asmc_core::admittance::AdmittanceConfig as CoreAdmittanceConfig;
-use asmc_core::asmc::{Config as CoreConfig, NormalRows, Posture};
-use asmc_core::gains::GainMode;
-use nalgebra::SVector;
+use asmc_core::asmc::Config as CoreConfig;
 use pyo3::exceptions::{PyKeyError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyBool, PyDict, PyList, PyTuple};
+use serde::Serialize;
+use serde::de::DeserializeOwned;
 
-use crate::dof::{DOFS, by_count, by_dof, each, supported};
+use crate::dof::{DOFS, by_count, by_dof, each};
 
 by_dof!(
     /// An ASMC config for any supported joint count (that of `posture.q0`).
@@ -24,56 +29,147 @@ by_dof!(
     pub enum AnyAdmittanceConfig = CoreAdmittanceConfig
 );
 
-fn float(v: &Bound<'_, PyAny>, key: &str) -> PyResult<f64> {
-    v.extract::<f64>()
-        .map_err(|_| PyValueError::new_err(format!("{key}: expected a number")))
+/// A core config as a nested dict of plain Python values (its serde form,
+/// fixed-length arrays as lists).
+fn to_dict<'py, T: Serialize>(py: Python<'py>, c: &T) -> PyResult<Bound<'py, PyDict>> {
+    let d = pythonize::pythonize(py, c).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    lists(&d)?
+        .cast_into::<PyDict>()
+        .map_err(|_| PyValueError::new_err("a config is not a dict"))
 }
 
-fn floats<const L: usize>(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[f64; L]> {
-    let list: Vec<f64> = v
-        .extract()
-        .map_err(|_| PyValueError::new_err(format!("{key}: expected a sequence of {L} numbers")))?;
-    list.try_into().map_err(|l: Vec<f64>| {
-        PyValueError::new_err(format!("{key}: expected {L} numbers, got {}", l.len()))
-    })
-}
-
-/// `L` numbers or Nones (`None` for a row without a bound).
-fn optional_floats<const L: usize>(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[Option<f64>; L]> {
-    let list: Vec<Option<f64>> = v.extract().map_err(|_| {
-        PyValueError::new_err(format!("{key}: expected a sequence of {L} numbers or None"))
-    })?;
-    list.try_into().map_err(|l: Vec<Option<f64>>| {
-        PyValueError::new_err(format!(
-            "{key}: expected {L} numbers or None, got {}",
-            l.len()
-        ))
-    })
-}
-
-/// `None` for Python's None, else a number.
-fn optional_float(v: &Bound<'_, PyAny>, key: &str) -> PyResult<Option<f64>> {
-    if v.is_none() {
-        Ok(None)
+/// `v` with every tuple in it (serde's fixed-length arrays) a list.
+fn lists<'py>(v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    if let Ok(d) = v.cast::<PyDict>() {
+        for (k, item) in d.iter() {
+            d.set_item(k, lists(&item)?)?;
+        }
+        Ok(v.clone())
+    } else if let Ok(t) = v.cast::<PyTuple>() {
+        let items = t.iter().map(|x| lists(&x)).collect::<PyResult<Vec<_>>>()?;
+        Ok(PyList::new(v.py(), items)?.into_any())
+    } else if let Ok(l) = v.cast::<PyList>() {
+        for (i, item) in l.iter().enumerate() {
+            l.set_item(i, lists(&item)?)?;
+        }
+        Ok(v.clone())
     } else {
-        float(v, key).map(Some)
+        Ok(v.clone())
     }
 }
 
-fn count(v: &Bound<'_, PyAny>, key: &str) -> PyResult<u32> {
-    if v.is_instance_of::<pyo3::types::PyBool>() {
+/// A core config from its dict; an error names the field's dotted path.
+fn from_dict<T: DeserializeOwned>(d: &Bound<'_, PyDict>) -> PyResult<T> {
+    let any = d.as_any();
+    let mut de = pythonize::Depythonizer::from_object(any);
+    serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        PyValueError::new_err(format!("{path}: {}", e.into_inner()))
+    })
+}
+
+/// The joint count a config dict is for: the length of its `posture.q0`.
+fn joint_count(d: &Bound<'_, PyDict>) -> PyResult<usize> {
+    let key = "posture.q0";
+    let q0 = lookup(d, key)?;
+    let n = q0.len().map_err(|_| {
+        PyValueError::new_err(format!(
+            "{key}: expected a sequence of {DOFS} numbers (rad, one per joint)"
+        ))
+    })?;
+    if !crate::dof::supported(n) {
         return Err(PyValueError::new_err(format!(
-            "{key}: expected a whole number of ticks, not a bool"
+            "{key}: expected {DOFS} numbers (rad, one per joint), got {n}"
         )));
     }
-    v.extract::<u32>()
-        .map_err(|_| PyValueError::new_err(format!("{key}: expected a whole number of ticks ≥ 0")))
+    Ok(n)
 }
 
-fn boolean(v: &Bound<'_, PyAny>, key: &str) -> PyResult<bool> {
-    v.extract::<bool>()
-        .map_err(|_| PyValueError::new_err(format!("{key}: expected a bool")))
+/// `d` with the value at the dotted `key` set to `v`; the key must exist
+/// (a config has no optional keys), and a bool goes only where a bool was.
+fn set_key(d: &Bound<'_, PyDict>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
+    let (parent, last) = match key.rsplit_once('.') {
+        Some((parent, last)) => (lookup(d, parent)?, last),
+        None => (d.clone().into_any(), key),
+    };
+    let unknown = || PyValueError::new_err(format!("unknown config key {key:?}"));
+    let table = parent.cast::<PyDict>().map_err(|_| unknown())?;
+    let current = table.get_item(last)?.ok_or_else(unknown)?;
+    if current.is_instance_of::<PyDict>() {
+        return Err(PyValueError::new_err(format!(
+            "{key}: is a table of keys; set them one by one (e.g. {key}.{})",
+            current
+                .cast::<PyDict>()
+                .ok()
+                .and_then(|t| t.keys().get_item(0).ok())
+                .map_or_else(String::new, |k| k.to_string())
+        )));
+    }
+    if v.is_instance_of::<PyBool>() && !current.is_instance_of::<PyBool>() {
+        return Err(PyValueError::new_err(format!(
+            "{key}: expected {}, not a bool",
+            if current.is_none() {
+                "a number or None"
+            } else {
+                "a number"
+            }
+        )));
+    }
+    table.set_item(last, v)
 }
+
+/// Every key of the dicts in `given` (at any depth, through lists) is in
+/// `read` (what the config made of it), else the unknown key's error.
+fn known(path: &str, given: &Bound<'_, PyAny>, read: &Bound<'_, PyAny>) -> PyResult<()> {
+    if let (Ok(g), Ok(r)) = (given.cast::<PyDict>(), read.cast::<PyDict>()) {
+        for (k, v) in g.iter() {
+            let key = if path.is_empty() {
+                k.to_string()
+            } else {
+                format!("{path}.{k}")
+            };
+            match r.get_item(&k)? {
+                Some(back) => known(&key, &v, &back)?,
+                None => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
+            }
+        }
+    } else if let (Ok(g), Ok(r)) = (given.cast::<PyList>(), read.cast::<PyList>()) {
+        for (i, (v, back)) in g.iter().zip(r.iter()).enumerate() {
+            known(&format!("{path}[{i}]"), &v, &back)?;
+        }
+    }
+    Ok(())
+}
+
+/// The dict operations of a config enum over the joint counts.
+macro_rules! any_config {
+    ($any:ident, $core:ident) => {
+        impl $any {
+            fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+                each!(self, $any, c => to_dict(py, c))
+            }
+
+            /// A validated config from a complete dict, of the joint count of
+            /// its `posture.q0`.
+            fn from_full_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
+                let n = joint_count(d)?;
+                let c: Self = by_count!(
+                    n,
+                    from_dict::<$core<N>>(d).map(Self::from)?,
+                    return Err(PyValueError::new_err(format!("posture.q0: {n} joints are not {DOFS}")))
+                );
+                each!(&c, $any, k => k.validate().map_err(|e| PyValueError::new_err(e.to_string())))?;
+                // serde passes over keys it has no field for in some places
+                // (a unit variant's table): every key given must come back.
+                known("", d.as_any(), c.dict(d.py())?.as_any())?;
+                Ok(c)
+            }
+        }
+    };
+}
+
+any_config!(AnyAsmcConfig, CoreConfig);
+any_config!(AnyAdmittanceConfig, CoreAdmittanceConfig);
 
 /// Nested dicts → `(dotted key, value)` pairs; lists stay values.
 fn flatten<'py>(
@@ -113,170 +209,6 @@ fn lookup<'py>(d: &Bound<'py, PyDict>, key: &str) -> PyResult<Bound<'py, PyAny>>
     Ok(cur)
 }
 
-fn posture_dict<'py, const N: usize>(
-    py: Python<'py>,
-    p: &Posture<N>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("kv", p.kv)?;
-    d.set_item("kp", p.kp)?;
-    d.set_item("q0", p.q0.as_slice().to_vec())?;
-    Ok(d)
-}
-
-fn safety_dict<'py>(py: Python<'py>, s: &asmc_core::asmc::Safety) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("max_normal_force", s.max_normal_force)?;
-    d.set_item("max_lateral_force", s.max_lateral_force)?;
-    d.set_item("max_torque", s.max_torque)?;
-    d.set_item("max_pull", s.max_pull)?;
-    d.set_item("min_singular_value", s.min_singular_value)?;
-    d.set_item("frozen_ticks", s.frozen_ticks)?;
-    d.set_item("max_active_work", s.max_active_work)?;
-    d.set_item("max_active_work_torque", s.max_active_work_torque)?;
-    d.set_item("work_time", s.work_time)?;
-    d.set_item("joint_limit_margin", s.joint_limit_margin)?;
-    Ok(d)
-}
-
-/// A new home posture `q0` (one angle per joint, rad) with the gains of `p`.
-fn resized<const M: usize, const K: usize>(p: &Posture<K>, q0: &[f64]) -> Posture<M> {
-    Posture {
-        q0: SVector::from_column_slice(q0),
-        ..p.resized()
-    }
-}
-
-/// `posture.q0` from Python: one finite angle per joint, as many as a
-/// supported joint count.
-fn home(v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
-    let key = "posture.q0";
-    let q0: Vec<f64> = v.extract().map_err(|_| {
-        PyValueError::new_err(format!(
-            "{key}: expected a sequence of {DOFS} numbers (rad, one per joint)"
-        ))
-    })?;
-    if !supported(q0.len()) {
-        return Err(PyValueError::new_err(format!(
-            "{key}: expected {DOFS} numbers (rad, one per joint), got {}",
-            q0.len()
-        )));
-    }
-    Ok(q0)
-}
-
-/// `c` with the home posture `q0`, for as many joints as `q0` has (one
-/// `home` accepted).
-macro_rules! with_home {
-    ($c:expr, $any:ident, $q0:expr) => {{
-        let q0: &[f64] = $q0;
-        each!($c, $any, c => {
-            let posture = c.posture;
-            by_count!(
-                q0.len(),
-                $any::from(c.with_posture(resized::<N, _>(&posture, q0))),
-                unreachable_count(q0.len(), $any::from(c))
-            )
-        })
-    }};
-}
-
-/// The value for a joint count `home` has already refused (unchanged).
-fn unreachable_count<T>(_count: usize, unchanged: T) -> T {
-    unchanged
-}
-
-/// Sets a `posture.*` (but `q0`) or `safety.*` key; `false` if `key` is neither.
-fn set_shared<const N: usize>(
-    posture: &mut Posture<N>,
-    safety: &mut asmc_core::asmc::Safety,
-    key: &str,
-    v: &Bound<'_, PyAny>,
-) -> PyResult<bool> {
-    match key {
-        "posture.kv" => posture.kv = float(v, key)?,
-        "posture.kp" => posture.kp = float(v, key)?,
-        "safety.max_normal_force" => safety.max_normal_force = float(v, key)?,
-        "safety.max_lateral_force" => safety.max_lateral_force = float(v, key)?,
-        "safety.max_torque" => safety.max_torque = float(v, key)?,
-        "safety.max_pull" => safety.max_pull = float(v, key)?,
-        "safety.min_singular_value" => safety.min_singular_value = float(v, key)?,
-        "safety.frozen_ticks" => safety.frozen_ticks = count(v, key)?,
-        "safety.max_active_work" => safety.max_active_work = optional_float(v, key)?,
-        "safety.max_active_work_torque" => {
-            safety.max_active_work_torque = optional_float(v, key)?;
-        }
-        "safety.work_time" => safety.work_time = float(v, key)?,
-        "safety.joint_limit_margin" => safety.joint_limit_margin = optional_float(v, key)?,
-        _ => return Ok(false),
-    }
-    Ok(true)
-}
-
-fn gain_mode_dict<'py>(py: Python<'py>, m: &GainMode) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    match m {
-        GainMode::Fixed => d.set_item("mode", "fixed")?,
-        GainMode::Adaptive { mu, window } => {
-            d.set_item("mode", "adaptive")?;
-            d.set_item("mu", mu)?;
-            d.set_item("window", window)?;
-        }
-    }
-    Ok(d)
-}
-
-fn gain_modes(v: &Bound<'_, PyAny>, key: &str) -> PyResult<[GainMode; 5]> {
-    let list = v
-        .cast::<PyList>()
-        .map_err(|_| PyValueError::new_err(format!("{key}: expected a list of 5 dicts")))?;
-    if list.len() != 5 {
-        return Err(PyValueError::new_err(format!(
-            "{key}: expected 5 entries, got {}",
-            list.len()
-        )));
-    }
-    let mut out = [GainMode::Fixed; 5];
-    for (i, item) in list.iter().enumerate() {
-        let d = item
-            .cast::<PyDict>()
-            .map_err(|_| PyValueError::new_err(format!("{key}[{i}]: expected a dict")))?;
-        let mode: String = d
-            .get_item("mode")?
-            .ok_or_else(|| PyValueError::new_err(format!("{key}[{i}]: missing 'mode'")))?
-            .extract()?;
-        out[i] = match mode.as_str() {
-            "fixed" => GainMode::Fixed,
-            "adaptive" => GainMode::Adaptive {
-                mu: match d.get_item("mu")? {
-                    Some(v) => float(&v, &format!("{key}[{i}].mu"))?,
-                    None => 0.02,
-                },
-                window: match d.get_item("window")? {
-                    Some(v) => v.extract().map_err(|_| {
-                        PyValueError::new_err(format!("{key}[{i}].window: expected an int"))
-                    })?,
-                    None => 1,
-                },
-            },
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "{key}[{i}].mode: 'fixed' or 'adaptive', not {other:?}"
-                )));
-            }
-        };
-        for k in d.keys() {
-            let k: String = k.extract()?;
-            if !["mode", "mu", "window"].contains(&k.as_str()) {
-                return Err(PyValueError::new_err(format!(
-                    "{key}[{i}]: unknown key {k:?}"
-                )));
-            }
-        }
-    }
-    Ok(out)
-}
-
 /// Configuration of ``Asmc``: every field of the Rust ``asmc_core::asmc::Config``
 /// by its dotted key (``config["tracking.kv"] = 4.0``), SI units (m, rad,
 /// s, N, N·m), checked when set (a ``ValueError`` names the field).
@@ -293,127 +225,6 @@ pub struct AsmcConfig {
     pub(crate) inner: AnyAsmcConfig,
 }
 
-fn asmc_dict<'py, const N: usize>(
-    py: Python<'py>,
-    c: &CoreConfig<N>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("ts", c.ts)?;
-    let t = PyDict::new(py);
-    t.set_item("fz_ref", c.targets.fz_ref)?;
-    t.set_item("fx_max", c.targets.fx_max)?;
-    t.set_item("fy_max", c.targets.fy_max)?;
-    t.set_item("k", c.targets.k.to_vec())?;
-    d.set_item("targets", t)?;
-    d.set_item("u_plus", c.u_plus)?;
-    d.set_item("weights", c.weights.to_vec())?;
-    d.set_item("max_weights", c.max_weights.to_vec())?;
-    let modes = PyList::empty(py);
-    for m in &c.gain_modes {
-        modes.append(gain_mode_dict(py, m)?)?;
-    }
-    d.set_item("gain_modes", modes)?;
-    let tr = PyDict::new(py);
-    tr.set_item("kv", c.tracking.kv)?;
-    tr.set_item("kp", c.tracking.kp)?;
-    tr.set_item("u_plus", c.tracking.u_plus)?;
-    tr.set_item(
-        "normal_rows",
-        match c.tracking.normal_rows {
-            NormalRows::ZeroError => "zero_error",
-            NormalRows::Masked => "masked",
-        },
-    )?;
-    tr.set_item("max_position_error", c.tracking.max_position_error)?;
-    tr.set_item("max_angle_error", c.tracking.max_angle_error)?;
-    d.set_item("tracking", tr)?;
-    d.set_item("posture", posture_dict(py, &c.posture)?)?;
-    d.set_item("tolerance", c.tolerance)?;
-    d.set_item("rate_filter_hz", c.rate_filter_hz)?;
-    d.set_item("jacobian_error", c.jacobian_error)?;
-    d.set_item("reaching_floor", c.reaching_floor)?;
-    d.set_item("reaching_stiffness", c.reaching_stiffness)?;
-    d.set_item("reaching_time", c.reaching_time)?;
-    let a = PyDict::new(py);
-    a.set_item("enabled", c.approach.enabled)?;
-    a.set_item("speed", c.approach.speed)?;
-    a.set_item("switch_force", c.approach.switch_force)?;
-    a.set_item("gain", c.approach.gain)?;
-    a.set_item("lost_force", c.approach.lost_force)?;
-    a.set_item("lost_ticks", c.approach.lost_ticks)?;
-    d.set_item("approach", a)?;
-    d.set_item("safety", safety_dict(py, &c.safety)?)?;
-    Ok(d)
-}
-
-impl AsmcConfig {
-    fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        each!(&self.inner, AnyAsmcConfig, c => asmc_dict(py, c))
-    }
-
-    fn validate(c: &AnyAsmcConfig) -> PyResult<()> {
-        each!(c, AnyAsmcConfig, c => c.validate().map_err(|e| PyValueError::new_err(e.to_string())))
-    }
-
-    fn set_any(c: &mut AnyAsmcConfig, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        if key == "posture.q0" {
-            *c = with_home!(*c, AnyAsmcConfig, &home(v)?);
-            return Ok(());
-        }
-        each!(c, AnyAsmcConfig, c => Self::set(c, key, v))
-    }
-
-    fn set<const N: usize>(c: &mut CoreConfig<N>, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        if set_shared(&mut c.posture, &mut c.safety, key, v)? {
-            return Ok(());
-        }
-        match key {
-            "ts" => c.ts = float(v, key)?,
-            "targets.fz_ref" => c.targets.fz_ref = float(v, key)?,
-            "targets.fx_max" => c.targets.fx_max = float(v, key)?,
-            "targets.fy_max" => c.targets.fy_max = float(v, key)?,
-            "targets.k" => c.targets.k = floats::<5>(v, key)?,
-            "u_plus" => c.u_plus = float(v, key)?,
-            "weights" => c.weights = floats::<5>(v, key)?,
-            "max_weights" => c.max_weights = optional_floats::<5>(v, key)?,
-            "gain_modes" => c.gain_modes = gain_modes(v, key)?,
-            "tracking.kv" => c.tracking.kv = float(v, key)?,
-            "tracking.kp" => c.tracking.kp = float(v, key)?,
-            "tracking.u_plus" => c.tracking.u_plus = float(v, key)?,
-            "tracking.normal_rows" => {
-                let s: String = v
-                    .extract()
-                    .map_err(|_| PyValueError::new_err(format!("{key}: expected a string")))?;
-                c.tracking.normal_rows = match s.as_str() {
-                    "zero_error" => NormalRows::ZeroError,
-                    "masked" => NormalRows::Masked,
-                    other => {
-                        return Err(PyValueError::new_err(format!(
-                            "{key}: 'zero_error' or 'masked', not {other:?}"
-                        )));
-                    }
-                }
-            }
-            "tracking.max_position_error" => c.tracking.max_position_error = float(v, key)?,
-            "tracking.max_angle_error" => c.tracking.max_angle_error = float(v, key)?,
-            "tolerance" => c.tolerance = float(v, key)?,
-            "rate_filter_hz" => c.rate_filter_hz = optional_float(v, key)?,
-            "jacobian_error" => c.jacobian_error = float(v, key)?,
-            "reaching_floor" => c.reaching_floor = optional_float(v, key)?,
-            "reaching_stiffness" => c.reaching_stiffness = float(v, key)?,
-            "reaching_time" => c.reaching_time = float(v, key)?,
-            "approach.enabled" => c.approach.enabled = boolean(v, key)?,
-            "approach.speed" => c.approach.speed = float(v, key)?,
-            "approach.switch_force" => c.approach.switch_force = float(v, key)?,
-            "approach.gain" => c.approach.gain = float(v, key)?,
-            "approach.lost_force" => c.approach.lost_force = float(v, key)?,
-            "approach.lost_ticks" => c.approach.lost_ticks = count(v, key)?,
-            _ => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
-        }
-        Ok(())
-    }
-}
-
 /// Configuration of ``Admittance`` (the Rust
 /// ``asmc_core::admittance::AdmittanceConfig``) by dotted key, SI units,
 /// torques in N·m, checked when set. ``AdmittanceConfig.paper()`` is §7.1;
@@ -427,107 +238,53 @@ pub struct AdmittanceConfig {
     pub(crate) inner: AnyAdmittanceConfig,
 }
 
-fn admittance_dict<'py, const N: usize>(
-    py: Python<'py>,
-    c: &CoreAdmittanceConfig<N>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("ts", c.ts)?;
-    d.set_item("fz_ref", c.fz_ref)?;
-    d.set_item("md", c.md.to_vec())?;
-    d.set_item("cd", c.cd.to_vec())?;
-    d.set_item("kd", c.kd.to_vec())?;
-    d.set_item("ignore_lateral_forces", c.ignore_lateral_forces)?;
-    d.set_item("posture", posture_dict(py, &c.posture)?)?;
-    d.set_item("tolerance", c.tolerance)?;
-    d.set_item("jacobian_error", c.jacobian_error)?;
-    d.set_item("safety", safety_dict(py, &c.safety)?)?;
-    d.set_item("lateral_limits", c.lateral_limits.to_vec())?;
-    Ok(d)
-}
-
-impl AdmittanceConfig {
-    fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        each!(&self.inner, AnyAdmittanceConfig, c => admittance_dict(py, c))
-    }
-
-    fn validate(c: &AnyAdmittanceConfig) -> PyResult<()> {
-        each!(c, AnyAdmittanceConfig, c => c.validate().map_err(|e| PyValueError::new_err(e.to_string())))
-    }
-
-    fn set_any(c: &mut AnyAdmittanceConfig, key: &str, v: &Bound<'_, PyAny>) -> PyResult<()> {
-        if key == "posture.q0" {
-            *c = with_home!(*c, AnyAdmittanceConfig, &home(v)?);
-            return Ok(());
-        }
-        each!(c, AnyAdmittanceConfig, c => Self::set(c, key, v))
-    }
-
-    fn set<const N: usize>(
-        c: &mut CoreAdmittanceConfig<N>,
-        key: &str,
-        v: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        if set_shared(&mut c.posture, &mut c.safety, key, v)? {
-            return Ok(());
-        }
-        match key {
-            "ts" => c.ts = float(v, key)?,
-            "fz_ref" => c.fz_ref = float(v, key)?,
-            "md" => c.md = floats::<6>(v, key)?,
-            "cd" => c.cd = floats::<6>(v, key)?,
-            "kd" => c.kd = floats::<6>(v, key)?,
-            "ignore_lateral_forces" => c.ignore_lateral_forces = boolean(v, key)?,
-            "tolerance" => c.tolerance = float(v, key)?,
-            "jacobian_error" => c.jacobian_error = float(v, key)?,
-            "lateral_limits" => c.lateral_limits = floats::<2>(v, key)?,
-            _ => return Err(PyValueError::new_err(format!("unknown config key {key:?}"))),
-        }
-        Ok(())
-    }
-}
-
 /// The Python methods both configs share: `from_dict` (defaults, then the
 /// dict's entries), `to_dict`, `config[key]` and validated `config[key] = v`,
 /// plus the given constructors.
 macro_rules! config_methods {
-    ($name:ident, $defaults:expr, { $($extra:tt)* }) => {
+    ($name:ident, $any:ident, $defaults:expr, { $($extra:tt)* }) => {
         #[pymethods]
         impl $name {
             /// The defaults with the entries of a (nested) dict applied;
             /// unknown keys and bad values raise ValueError naming them.
             #[staticmethod]
-            fn from_dict(d: &Bound<'_, PyDict>) -> PyResult<Self> {
-                let mut c = $defaults.into();
+            fn from_dict(py: Python<'_>, d: &Bound<'_, PyDict>) -> PyResult<Self> {
+                let inner: $any = $defaults.into();
+                let full = inner.dict(py)?;
                 let mut items = Vec::new();
                 flatten("", d, &mut items)?;
-                // q0 first: it sets the joint count the other keys apply to.
-                items.sort_by_key(|(k, _)| k != "posture.q0");
                 for (k, v) in &items {
-                    Self::set_any(&mut c, k, v)?;
+                    set_key(&full, k, v)?;
                 }
-                Self::validate(&c)?;
-                Ok(Self { inner: c })
+                Ok(Self { inner: $any::from_full_dict(&full)? })
             }
 
             /// Every field as a nested dict of plain Python values.
             fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-                self.dict(py)
+                self.inner.dict(py)
             }
 
             /// The field at a dotted key (`"tracking.kv"`).
             fn __getitem__<'py>(&self, py: Python<'py>, key: &str) -> PyResult<Bound<'py, PyAny>> {
-                lookup(&self.dict(py)?, key)
+                lookup(&self.inner.dict(py)?, key)
             }
 
             /// Set the field at a dotted key; the config is validated and
             /// left unchanged if the new value is bad.
-            fn __setitem__(&mut self, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
-                let mut c = self.inner;
-                Self::set_any(&mut c, key, value)?;
-                Self::validate(&c)?;
-                self.inner = c;
+            fn __setitem__(&mut self, py: Python<'_>, key: &str, value: &Bound<'_, PyAny>) -> PyResult<()> {
+                let full = self.inner.dict(py)?;
+                set_key(&full, key, value)?;
+                self.inner = $any::from_full_dict(&full)?;
                 Ok(())
+            }
+
+            /// Pickles as its dict (for process pools and Ray).
+            fn __reduce__<'py>(
+                &self,
+                py: Python<'py>,
+            ) -> PyResult<(Bound<'py, PyAny>, (Bound<'py, PyDict>,))> {
+                let from_dict = py.get_type::<Self>().getattr("from_dict")?;
+                Ok((from_dict, (self.inner.dict(py)?,)))
             }
 
             /// Joint count n the config is for: the length of ``posture.q0``.
@@ -537,7 +294,7 @@ macro_rules! config_methods {
             }
 
             fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
-                Ok(format!("{}({})", stringify!($name), self.dict(py)?.repr()?))
+                Ok(format!("{}({})", stringify!($name), self.inner.dict(py)?.repr()?))
             }
 
             $($extra)*
@@ -545,7 +302,7 @@ macro_rules! config_methods {
     };
 }
 
-config_methods!(AsmcConfig, CoreConfig::sawyer(), {
+config_methods!(AsmcConfig, AnyAsmcConfig, CoreConfig::sawyer(), {
     /// §6.1 as printed (orientation weights 16: unstable in simulation;
     /// the paper's inequality law, no reaching floor).
     #[staticmethod]
@@ -569,12 +326,17 @@ config_methods!(AsmcConfig, CoreConfig::sawyer(), {
     }
 });
 
-config_methods!(AdmittanceConfig, CoreAdmittanceConfig::paper(), {
-    /// §7.1.
-    #[staticmethod]
-    fn paper() -> Self {
-        Self {
-            inner: CoreAdmittanceConfig::paper().into(),
+config_methods!(
+    AdmittanceConfig,
+    AnyAdmittanceConfig,
+    CoreAdmittanceConfig::paper(),
+    {
+        /// §7.1.
+        #[staticmethod]
+        fn paper() -> Self {
+            Self {
+                inner: CoreAdmittanceConfig::paper().into(),
+            }
         }
     }
-});
+);

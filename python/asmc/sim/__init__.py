@@ -4,13 +4,16 @@ another arm (:mod:`asmc.sim.arms`: Franka Panda, UR5e, Kinova Gen3).
 Built at run time from the project's URDFs (``urdf/``): no model is
 downloaded. The arms (:mod:`asmc.sim.arms`), the scene (:mod:`asmc.sim.scene`), its events
 (:mod:`asmc.sim.events`), experiments as TOML files
-(:mod:`asmc.sim.scenario`), closed-loop runs (:mod:`asmc.sim.runner`), their
+(:mod:`asmc.sim.scenario`), the controllers they name (:mod:`asmc.sim.controllers`),
+the wrist sensor (:mod:`asmc.sim.sensor`), closed-loop runs (:mod:`asmc.sim.runner`), their
 metrics (:mod:`asmc.sim.metrics`), sweeps over many runs
 (:mod:`asmc.sim.sweep`, run by :mod:`asmc.sim.backends`, drawn by
 :mod:`asmc.sim.plots`), the loop between controller and arm
 (:mod:`asmc.sim.loop`), one run's figures from its log
-(:mod:`asmc.sim.figures`, read by :mod:`asmc.sim.report`), the paper's
-claims (:mod:`asmc.sim.claims`, measured by :mod:`asmc.sim.reproduce`),
+(:mod:`asmc.sim.figures`, from logs read by :mod:`asmc.sim.logs`), the paper's
+claims (:mod:`asmc.sim.claims`, with what they measure in
+:mod:`asmc.sim.measures`, run by :mod:`asmc.sim.reproduce`, written up by
+:mod:`asmc.sim.results_page`),
 sensor faults (:mod:`asmc.sim.faults`), the Foxglove layout
 (:mod:`asmc.sim.layout`), videos of logs (:mod:`asmc.sim.render`) and the
 ``asmc-sim`` command line (:mod:`asmc.sim.cli`).
@@ -41,21 +44,25 @@ if sys.platform.startswith("linux") and "MUJOCO_GL" not in os.environ and not os
 
 
 from asmc.sim.events import EventError, Timeline
+from asmc.sim.loop import LoopConfig
 from asmc.sim.metrics import Limits, Traces
 from asmc.sim.runner import Result, circle, run
 from asmc.sim.scenario import Scenario, ScenarioError
-from asmc.sim.scene import ForceTorqueSensor, Scene, SceneConfig
+from asmc.sim.scene import Scene, SceneConfig
+from asmc.sim.sensor import ForceTorqueSensor, SensorConfig
 from asmc.sim.sweep import Sweep, sweep
 
 __all__ = [
     "EventError",
     "ForceTorqueSensor",
     "Limits",
+    "LoopConfig",
     "Result",
     "Scenario",
     "ScenarioError",
     "Scene",
     "SceneConfig",
+    "SensorConfig",
     "Sweep",
     "Timeline",
     "Traces",

@@ -96,6 +96,7 @@ def main(argv: list[str] | None = None) -> int:
             resolved = {
                 "controller_config": s.controller_config().to_dict(),
                 "scene_config": _jsonable(s.scene_config()),
+                "loop_config": s.resolve().loop.keys(),
             }
             print(json.dumps({"name": s.name, **s.to_dict(), "resolved": resolved}, indent=2))
             return 0
@@ -339,11 +340,11 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _report(path: str, as_json: bool, plot_dir: str | None = None, plot: bool = False) -> int:
-    from asmc.sim.report import ReportError, read
+    from asmc.sim.logs import LogError, read
 
     try:
         traces, limits, meta = read(path)
-    except ReportError as e:
+    except LogError as e:
         print(f"asmc-sim: {e}", file=sys.stderr)
         return 2
     m = metrics(traces, limits) | {

@@ -1,6 +1,6 @@
 """Figures of one run, or two side by side, in the style of the paper's
 Figs. 2–5 and 10–13, drawn from the run's MCAP log alone
-(:func:`asmc.sim.report.read`): nothing but the log is needed, so a log from
+(:func:`asmc.sim.logs.read`): nothing but the log is needed, so a log from
 a real arm with the same topics draws the same way.
 
 Each figure is a function taking :class:`Run` objects and returning a
@@ -36,6 +36,7 @@ from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from asmc.sim.controllers import sliding_mode
 from asmc.sim.metrics import ROWS, Limits, Traces
 
 if TYPE_CHECKING:
@@ -62,7 +63,7 @@ class Run:
     def load(cls, path: str | Path, label: str | None = None) -> Run:
         """A run from its MCAP log; `label` defaults to the scenario's name
         in the log (or the file's stem)."""
-        from asmc.sim.report import read
+        from asmc.sim.logs import read
 
         traces, limits, metadata = read(path)
         return cls(traces, limits, label or metadata.get("scenario") or Path(path).stem, metadata)
@@ -215,7 +216,7 @@ def run_figures(log: str | Path, out: str | Path | None = None, dpi: int = 110, 
     directory.mkdir(parents=True, exist_ok=True)
     written = []
     for name, draw in FIGURES.items():
-        if run.controller == "cac" and name in ("constraints", "gains"):
+        if not sliding_mode(run.controller) and name in ("constraints", "gains"):
             continue
         written.append(save(draw(run), directory / f"{Path(log).stem}-{name}.png", dpi=dpi))
     return written

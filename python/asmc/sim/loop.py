@@ -5,9 +5,9 @@ arrive late, and a force/torque reading that arrives late.
 The simulation steps physics at 2 ms; the controller runs every 20 ms.
 With these options all 0 (:data:`IDEAL`) the controller reads the state and
 the sensor at the end of the physics steps before its tick and its command
-acts from the next physics step on. The options, all scene keys
-(:class:`asmc.sim.SceneConfig`, rounded to whole physics steps; their
-defaults are the Sawyer's, :data:`SAWYER`):
+acts from the next physics step on. The options, the fields of
+:class:`LoopConfig` (a scenario's ``[loop]`` table; latencies rounded to
+whole physics steps; the defaults are the Sawyer's, :data:`SAWYER`):
 
 - ``command_latency`` (s): from the controller's output to the servos; the
   previous command acts until then.
@@ -19,7 +19,7 @@ defaults are the Sawyer's, :data:`SAWYER`):
   the state it reads is 10 ms old.
 - ``sensor_latency`` (s): the age of the wrench reading (after the sensor's
   own low-pass filter, ``sensor.cutoff_hz``).
-- ``servo_bandwidth`` (in :mod:`asmc.sim.scene`): the servos' speed.
+- (``scene.servo_bandwidth``, :mod:`asmc.sim.scene`: the servos' speed.)
 - ``velocity_command``: ``"integrated"`` (a pure integrator of q̈c, the
   default) or ``"from-state"`` (the joint velocity read plus Ts q̈c); see
   :meth:`Loop.velocity_command`. Either way the command is the core's
@@ -50,23 +50,74 @@ sweeps them (``asmc-sim sweep``).
 
 from __future__ import annotations
 
+import dataclasses
 from collections import deque
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 if TYPE_CHECKING:
     import asmc
-    from asmc.sim.scene import ForceTorqueSensor, Scene
+    from asmc.sim.scene import Scene
+    from asmc.sim.sensor import ForceTorqueSensor
 
-#: The Sawyer's and the Net F/T's loop (see the module docs), as scene keys.
-SAWYER = {"command_latency": 0.004, "state_latency": 0.002, "state_rate_hz": 100.0, "sensor_latency": 0.0}
+#: Latencies above this are refused (s): beyond it nothing force-controls.
+MAX_LATENCY = 1.0
+#: How q̈c may become the velocity command (:meth:`Loop.velocity_command`).
+VELOCITY_COMMANDS = ("integrated", "from-state")
+
+
+class LoopError(ValueError):
+    """A loop that cannot run; the message names the field."""
+
+
+@dataclass(frozen=True)
+class LoopConfig:
+    """The loop between controller and arm (see the module docs), SI units:
+    `command_latency`, `state_latency` and `sensor_latency` in s (0 to
+    :data:`MAX_LATENCY`), `state_rate_hz` (0: every physics step) and how
+    q̈c becomes the joint velocity command, `velocity_command`
+    (:data:`VELOCITY_COMMANDS`). The defaults are the Sawyer's loop,
+    :data:`SAWYER`."""
+
+    command_latency: float = 0.004
+    state_latency: float = 0.002
+    state_rate_hz: float = 100.0
+    sensor_latency: float = 0.0
+    velocity_command: str = "integrated"
+
+    def validate(self, timestep: float) -> None:
+        """Check every field for physics steps of `timestep` s; raises
+        :class:`LoopError` naming the field."""
+        for key in ("command_latency", "state_latency", "sensor_latency", "state_rate_hz"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value) or value < 0:
+                raise LoopError(f"loop.{key}: must be a finite number ≥ 0, not {value!r}")
+        for key in ("command_latency", "state_latency", "sensor_latency"):
+            if getattr(self, key) > MAX_LATENCY:
+                raise LoopError(f"loop.{key}: {getattr(self, key)} s is more than {MAX_LATENCY} s")
+        if self.state_rate_hz > 1.0 / timestep + 1e-9:
+            raise LoopError(
+                f"loop.state_rate_hz: {self.state_rate_hz} Hz is faster than the physics ({1.0 / timestep:g} Hz)"
+            )
+        if self.velocity_command not in VELOCITY_COMMANDS:
+            raise LoopError(
+                f"loop.velocity_command: expected one of {', '.join(map(repr, VELOCITY_COMMANDS))}, "
+                f"got {self.velocity_command!r}"
+            )
+
+    def keys(self) -> dict[str, float | str]:
+        """The fields as a scenario's ``[loop]`` table."""
+        return dataclasses.asdict(self)
+
+
+#: The Sawyer's and the Net F/T's loop (see the module docs): the default.
+SAWYER = LoopConfig()
 #: A loop without delay: state and sensor read at the tick, the command
 #: acting from the next physics step (the scene's default before the
 #: Sawyer's loop).
-IDEAL = {"command_latency": 0.0, "state_latency": 0.0, "state_rate_hz": 0.0, "sensor_latency": 0.0}
-#: Latencies above this are refused (s): beyond it nothing force-controls.
-MAX_LATENCY = 1.0
+IDEAL = LoopConfig(command_latency=0.0, state_latency=0.0, state_rate_hz=0.0, sensor_latency=0.0)
 
 
 def to_steps(seconds: float, timestep: float) -> int:
@@ -136,7 +187,7 @@ class CommandQueue:
 
 
 class Loop:
-    """A scene's loop between controller and arm, as its config sets it:
+    """A scene's loop between controller and arm, as `config` sets it:
     the joint state and wrench the controller reads (:meth:`state`, the
     wrench :meth:`advance` returns) and the commands its servos act on.
     With no latency and no sampling it reads the scene directly.
@@ -146,9 +197,17 @@ class Loop:
     velocity command (default: the arm's,
     :meth:`asmc.sim.arms.Arm.velocity_command`, at the tick's period)."""
 
-    def __init__(self, scene: Scene, steps: int, wrench: np.ndarray, command: asmc.VelocityCommand | None = None):
-        c, dt = scene.config, scene.config.timestep
-        self.scene = scene
+    def __init__(
+        self,
+        scene: Scene,
+        steps: int,
+        wrench: np.ndarray,
+        config: LoopConfig = SAWYER,
+        command: asmc.VelocityCommand | None = None,
+    ):
+        c, dt = config, scene.config.timestep
+        c.validate(dt)
+        self.scene, self.config = scene, config
         self.commands = CommandQueue(to_steps(c.command_latency, dt), steps, scene.dof)
         hold = to_steps(1.0 / c.state_rate_hz, dt) if c.state_rate_hz > 0 else 1
         self.joints = Delay(to_steps(c.state_latency, dt), max(hold, 1))

@@ -8,6 +8,8 @@ from typing import Any
 
 import numpy as np
 
+from asmc.sim.controllers import sliding_mode
+
 #: Rows of level 1, in the library's order.
 ROWS = ("z", "alpha", "beta", "x", "y")
 
@@ -129,7 +131,7 @@ def summary(m: dict[str, Any], title: str = "") -> str:
     if m.get("ticks", 0) == 0:
         return f"{title}: no ticks ran" + "".join(f"\n  fault: {f}" for f in m.get("faults", []))
     w, g = m["final_weights"], m["final_gains"]
-    smc = m.get("controller") != "cac"  # the admittance controller has no σ, W̄
+    smc = sliding_mode(m.get("controller", "asmc"))  # the admittance controller has no σ, W̄
     lines = [
         title,
         f"  ticks {m['ticks']} ({m['duration']:.1f} s)",

@@ -29,7 +29,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from asmc.sim.report import ReportError, run_metadata
+from asmc.sim.logs import LogError, run_metadata
 from asmc.sim.scenario import Scenario
 
 #: Arrow length per newton of the measured force, m (15 N: 12 cm, out of the
@@ -63,7 +63,7 @@ def read(path: str | Path) -> Replay:
 
     p = Path(path)
     if not p.is_file():
-        raise ReportError(f"{p}: no such file")
+        raise LogError(f"{p}: no such file")
     rows: dict[str, list[tuple[float, Any]]] = {"/joint_states": [], "/wrench": [], "/asmc/status": [], "/scene": []}
     targets = None
     try:
@@ -77,7 +77,7 @@ def read(path: str | Path) -> Replay:
                     rows[channel.topic].append((message.log_time / 1e9, data))
         meta = run_metadata(p)
     except (McapError, json.JSONDecodeError, OSError) as e:
-        raise ReportError(f"{p}: not a readable MCAP run log ({e})") from None
+        raise LogError(f"{p}: not a readable MCAP run log ({e})") from None
     n = min(len(rows["/joint_states"]), len(rows["/wrench"]), len(rows["/asmc/status"]))
     if n == 0 or "scenario_json" not in meta:
         raise RenderError(f"{p}: no control ticks or no scenario in the log: nothing to render")

@@ -21,12 +21,12 @@ import numpy as np
 
 import asmc
 from asmc.sim.faults import Sensor as FaultySensor
-from asmc.sim.faults import parse as parse_faults
 from asmc.sim.layout import write as write_layout
 from asmc.sim.loop import Loop
 from asmc.sim.metrics import ROWS, Limits, Traces, metrics
-from asmc.sim.scenario import Scenario
-from asmc.sim.scene import ForceTorqueSensor, Scene
+from asmc.sim.scenario import Resolved, Scenario
+from asmc.sim.scene import Scene
+from asmc.sim.sensor import ForceTorqueSensor
 
 #: Physics steps before the first tick, the controller not yet running: the
 #: contact settles from the scene's preload.
@@ -88,12 +88,10 @@ class Result:
         return m
 
 
-def limits_of(scenario: Scenario, cfg: asmc.AsmcConfig | asmc.AdmittanceConfig) -> Limits:
-    if scenario.controller == "asmc":
-        fz, fx, fy = cfg["targets.fz_ref"], cfg["targets.fx_max"], cfg["targets.fy_max"]
-    else:
-        fz, (fx, fy) = cfg["fz_ref"], cfg["lateral_limits"]
-    return Limits(fz_ref=fz, fx_max=fx, fy_max=fy, settle=scenario.settle)
+def limits_of(scenario: Scenario, ctl: asmc.Asmc | asmc.Admittance) -> Limits:
+    """The forces the run holds the contact to (the controller's own)."""
+    t = ctl.force_targets
+    return Limits(fz_ref=t["fz_ref"], fx_max=t["fx_max"], fy_max=t["fy_max"], settle=scenario.settle)
 
 
 def run(
@@ -112,16 +110,14 @@ def run(
     called about a hundred times. A controller fault stops the run and is
     listed in `faults`."""
     s = scenario if isinstance(scenario, Scenario) else Scenario.load(scenario)
-    cfg = s.controller_config()
+    parts = s.resolve()
+    cfg, ts = parts.config, parts.ts
     scene, timeline = s.build()
-    sensor = ForceTorqueSensor(
-        scene, cutoff_hz=s.sensor["cutoff_hz"], noise=s.sensor["noise"], bias=s.sensor["bias"], seed=s.seed
-    )
+    sensor = ForceTorqueSensor.from_config(scene, parts.sensor, seed=s.seed)
     chain = scene.arm.chain()
-    ctl = asmc.Asmc(chain, cfg) if isinstance(cfg, asmc.AsmcConfig) else asmc.Admittance(chain, cfg)
-    ts = float(cfg["ts"])
+    ctl = parts.controller.build(chain, cfg)
     steps = round(ts / scene.config.timestep)  # a whole number: Scenario.validate checks it
-    limits = limits_of(s, cfg)
+    limits = limits_of(s, ctl)
     ticks = round(s.duration / ts)
 
     sd = np.empty((steps, scene.model.nsensordata))
@@ -134,7 +130,7 @@ def run(
     first_truth = sensor.raw()
     p0 = chain.kinematics(scene.q).pose_vector
     reference = reference_path(s.reference, p0)
-    loop = Loop(scene, steps, w)
+    loop = Loop(scene, steps, w, parts.loop)
     tr = Traces(
         t=ts * np.arange(ticks),
         wrench=np.zeros((ticks, 6)),
@@ -149,7 +145,7 @@ def run(
         true_wrench=(truth := np.zeros((ticks, 6))),
         contact=(contact := np.zeros(ticks, dtype=bool)),
     )
-    faulty = FaultySensor(parse_faults(s.fault, ts))
+    faulty = FaultySensor(list(parts.faults))
     if ticks:
         truth[0] = first_truth
     rec = None
@@ -158,7 +154,7 @@ def run(
         mcap_path.parent.mkdir(parents=True, exist_ok=True)
         meta = _metadata(s, cfg, limits) | {"friction_json": json.dumps(scene.contact_friction())}
         rec = asmc.Recorder(str(mcap_path), meta, chain=chain)
-    events = _events(s)
+    events = _events(s, parts)
     done = 0
     every = max(ticks // 100, 1)
     start = time.perf_counter()
@@ -251,7 +247,7 @@ def _metadata(s: Scenario, cfg: asmc.AsmcConfig | asmc.AdmittanceConfig, limits:
     }
 
 
-def _events(s: Scenario) -> list[tuple[float, str]]:
+def _events(s: Scenario, parts: Resolved) -> list[tuple[float, str]]:
     """`/log` messages for the scenario's keyframes, in time order."""
     out = []
     for key in s.plate:
@@ -261,7 +257,7 @@ def _events(s: Scenario) -> list[tuple[float, str]]:
         for key in o.get("path", []):
             values = ", ".join(f"{k} {v:g}" for k, v in key.items() if k != "t")
             out.append((float(key["t"]), f"obstacle {i} keyframe: {values}"))
-    for f in parse_faults(s.fault, float(s.controller_config()["ts"])):
+    for f in parts.faults:
         out.append((f.start, f.describe()))
     return sorted(out, key=lambda e: e[0])
 

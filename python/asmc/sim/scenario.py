@@ -7,7 +7,7 @@ Keys (all optional but `controller`; units SI)::
     description = "…"            # one line, shown by `asmc-sim list`
     paper = "6.5"                # the paper's section it reproduces
     extends = "other"            # start from scenario `other` (beside it, or shipped)
-    controller = "asmc"          # "asmc" or "cac"
+    controller = "asmc"          # a name of asmc.sim.controllers: "asmc" or "cac"
     robot = "sawyer"             # the arm (asmc.sim.arms): sawyer, panda, ur5e, gen3
     duration = 30.0              # s
     settle = 1.0                 # s left out of the force and tracking metrics
@@ -21,7 +21,11 @@ Keys (all optional but `controller`; units SI)::
     [scene]                      # asmc.sim.SceneConfig fields
     preload = 0.0017
 
-    [sensor]
+    [loop]                       # asmc.sim.loop.LoopConfig fields (default: the Sawyer's)
+    command_latency = 0.004
+    velocity_command = "integrated"
+
+    [sensor]                     # asmc.sim.sensor.SensorConfig fields
     cutoff_hz = 73.0
     noise = 0.0                  # N and N·m, standard deviation per physics step
     bias = [0, 0, 0, 0, 0, 0]
@@ -52,10 +56,15 @@ A table given by `extends` and the file itself are merged key by key
 (`plate`, `obstacle` and `fault` lists are replaced whole; `config` only carries over
 when both name the same controller). Unknown keys and bad
 values raise :class:`ScenarioError` naming the key.
+
+A scenario is resolved once, when it is loaded (:meth:`Scenario.resolve`):
+into the scene, the loop, the sensor, the reference path, the sensor faults
+and the controller with its configuration, each of its own type.
 """
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import re
@@ -66,12 +75,14 @@ from pathlib import Path
 from typing import Any
 
 import asmc
-from asmc.sim import arms
+from asmc.sim import arms, controllers
+from asmc.sim.controllers import ControllerKind
 from asmc.sim.events import EventError, Timeline
-from asmc.sim.faults import FaultError
+from asmc.sim.faults import FaultError, SensorFault
 from asmc.sim.faults import parse as parse_faults
-from asmc.sim.loop import MAX_LATENCY
+from asmc.sim.loop import SAWYER, LoopConfig, LoopError
 from asmc.sim.scene import Scene, SceneConfig
+from asmc.sim.sensor import SensorConfig
 
 #: The scenarios shipped with the package.
 SCENARIOS = Path(__file__).resolve().parent / "scenarios"
@@ -87,17 +98,20 @@ _TOP = {
     "seed",
     "config",
     "scene",
+    "loop",
     "sensor",
     "reference",
     "plate",
     "obstacle",
     "fault",
 }
-_PRESETS = {"asmc": ("sawyer", "paper"), "cac": ("paper",)}
-_SENSOR = {"cutoff_hz": 73.0, "noise": 0.0, "bias": [0.0] * 6}
+_SENSOR = {
+    f.name: (list(f.default) if isinstance(f.default, tuple) else f.default) for f in dataclasses.fields(SensorConfig)
+}
+_LOOP = SAWYER.keys()
 _REFERENCE = {"path": "circle", "radius": 0.08, "period": 10.0, "start": 0.0, "velocity": [0.0, 0.0]}
 #: Scene fields a scenario may set (obstacles come from [[obstacle]]).
-_SCENE_CHOICES = {"tilt_compliance": ("contact", "plate"), "velocity_command": ("integrated", "from-state")}
+_SCENE_CHOICES = {"tilt_compliance": ("contact", "plate")}
 #: One part of a key: `.name` (or `name` first) or `[index]`.
 _KEY_PART = re.compile(r"(?:^([A-Za-z_]\w*)|\.([A-Za-z_]\w*)|\[(\d+(?:, ?\d+)*)\])")
 #: A key's parts: names, list indices, and last of all a set of indices.
@@ -106,9 +120,6 @@ _SCENE_FIELDS = {f.name: f for f in dataclasses.fields(SceneConfig) if f.name no
 #: Scene fields that default to the arm's (lists of one value per joint, or
 #: a pair), with their lengths (`None`: one per joint).
 _ARM_FIELDS: dict[str, int | None] = {"home": None, "servo_kp": None, "plate_offset": 2}
-
-
-_LATENCIES = ("command_latency", "state_latency", "sensor_latency")
 
 
 class ScenarioError(ValueError):
@@ -130,11 +141,19 @@ class Scenario:
     seed: int = 0
     config: dict[str, Any] = field(default_factory=lambda: {"preset": "sawyer"})
     scene: dict[str, Any] = field(default_factory=lambda: {"preload": 0.0017})
+    loop: dict[str, Any] = field(default_factory=dict)
     sensor: dict[str, Any] = field(default_factory=lambda: dict(_SENSOR))
     reference: dict[str, Any] = field(default_factory=lambda: dict(_REFERENCE))
     plate: list[dict[str, float]] = field(default_factory=list)
     obstacle: list[dict[str, Any]] = field(default_factory=list)
     fault: list[dict[str, Any]] = field(default_factory=list)
+    #: The parts, resolved once by :meth:`validate`.
+    _resolved: Resolved | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """For other processes (a pool, Ray): the data, not its resolved
+        parts (the controller configs do not pickle); they resolve again there."""
+        return {k: v for k, v in self.__dict__.items() if k != "_resolved"} | {"_resolved": None}
 
     # ---------------------------------------------------------------- loading
 
@@ -155,7 +174,7 @@ class Scenario:
         if unknown:
             raise ScenarioError(f"{name}: unknown key `{unknown[0]}` (known: {', '.join(sorted(_TOP))})")
         s = cls(name=name)
-        s.controller = _choice(data, "controller", ("asmc", "cac"), s.controller)
+        s.controller = _choice(data, "controller", controllers.names(), s.controller)
         s.robot = _choice(data, "robot", tuple(arms.names()), s.robot)
         s.description = _text(data, "description")
         s.paper = _text(data, "paper")
@@ -166,8 +185,9 @@ class Scenario:
             raise ScenarioError(f"seed: expected an integer ≥ 0, got {seed!r}")
         s.seed = seed
         s.config = dict(_table(data, "config"))
-        s.config.setdefault("preset", _PRESETS[s.controller][0])
+        s.config.setdefault("preset", controllers.get(s.controller).presets[0])
         s.scene = {"preload": 0.0017} | dict(_table(data, "scene"))
+        s.loop = dict(_table(data, "loop"))
         s.sensor = dict(_SENSOR) | dict(_table(data, "sensor"))
         s.reference = dict(_REFERENCE) | dict(_table(data, "reference"))
         s.plate = list(_list(data, "plate"))
@@ -177,8 +197,19 @@ class Scenario:
         return s
 
     def validate(self) -> None:
-        """Check everything by building it once (scene excepted: compiling
+        """Check everything by resolving it once (scene excepted: compiling
         it is left to :meth:`build`); raises :class:`ScenarioError`."""
+        self._resolved = None
+        self._resolved = self._resolve()
+
+    def resolve(self) -> Resolved:
+        """The scenario's parts, each of its own type: resolved once (at
+        load, by :meth:`validate`), then the same object every call."""
+        if self._resolved is None:
+            self._resolved = self._resolve()
+        return self._resolved
+
+    def _resolve(self) -> Resolved:
         for i, o in enumerate(self.obstacle):
             where = f"obstacle[{i}]"
             if not isinstance(o, Mapping):
@@ -191,16 +222,15 @@ class Scenario:
                 raise ScenarioError(f"{where}.size: edge lengths must be > 0, got {size}")
             if not isinstance(o.get("path", []), list):
                 raise ScenarioError(f"{where}.path: expected a list of keyframes")
-        ts = float(self.controller_config()["ts"])
-        dt = self.scene_config().timestep
+        kind = controllers.get(self.controller)
+        scene = self._scene_config()
+        config = self._controller_config(kind, scene)
+        ts = float(config["ts"])
+        dt = scene.timestep
         if abs(round(ts / dt) * dt - ts) > 1e-9 or round(ts / dt) < 1:
             raise ScenarioError(f"scene.timestep: {dt} s must divide the controller period {ts} s")
-        unknown = sorted(set(self.sensor) - set(_SENSOR))
-        if unknown:
-            raise ScenarioError(f"sensor.{unknown[0]}: unknown key (known: {', '.join(_SENSOR)})")
-        _number(self.sensor, "cutoff_hz", 73.0, positive=True, where="sensor.")
-        _number(self.sensor, "noise", 0.0, minimum=0.0, where="sensor.")
-        _vector(self.sensor, "bias", 6, where="sensor.")
+        loop = self._loop_config(dt)
+        sensor = self._sensor_config()
         unknown = sorted(set(self.reference) - set(_REFERENCE))
         if unknown:
             raise ScenarioError(f"reference.{unknown[0]}: unknown key (known: {', '.join(_REFERENCE)})")
@@ -210,28 +240,46 @@ class Scenario:
         _number(self.reference, "period", 10.0, positive=True, where="reference.")
         _number(self.reference, "start", 0.0, minimum=0.0, where="reference.")
         try:
-            parse_faults(self.fault, ts)
+            faults = parse_faults(self.fault, ts)
         except FaultError as e:
             raise ScenarioError(str(e)) from None
         try:  # keyframes, against a stand-in scene with the right sizes
-            Timeline(_Placeholder(self.scene_config()), self.plate, [o.get("path", []) for o in self.obstacle])  # type: ignore[arg-type]
+            Timeline(_Placeholder(scene), self.plate, [o.get("path", []) for o in self.obstacle])  # type: ignore[arg-type]
         except EventError as e:
             raise ScenarioError(str(e)) from None
+        return Resolved(
+            scene=scene,
+            loop=loop,
+            sensor=sensor,
+            reference=dict(self.reference),
+            faults=tuple(faults),
+            controller=kind,
+            config=config,
+            ts=ts,
+        )
 
     # --------------------------------------------------------------- building
 
     def controller_config(self) -> asmc.AsmcConfig | asmc.AdmittanceConfig:
+        """A copy of the controller's configuration as resolved."""
+        resolved = self.resolve()
+        return resolved.controller.config.from_dict(resolved.config.to_dict())
+
+    def scene_config(self) -> SceneConfig:
+        """The scene's configuration (resolved)."""
+        return self.resolve().scene
+
+    def _controller_config(self, kind: ControllerKind, scene: SceneConfig) -> asmc.AsmcConfig | asmc.AdmittanceConfig:
         """The controller's configuration: the preset, then each key."""
         preset = self.config.get("preset")
-        if preset not in _PRESETS[self.controller]:
+        if preset not in kind.presets:
             raise ScenarioError(
-                f"config.preset: {self.controller} has presets {', '.join(_PRESETS[self.controller])}, not {preset!r}"
+                f"config.preset: {self.controller} has presets {', '.join(kind.presets)}, not {preset!r}"
             )
-        kind = asmc.AsmcConfig if self.controller == "asmc" else asmc.AdmittanceConfig
-        cfg = getattr(kind, preset)()
+        cfg = kind.preset(preset)
         # Level 3's home is the arm's (which also sets the joint count);
         # the config's own `posture.q0`, if any, comes below.
-        cfg["posture.q0"] = list(self.scene_config().home or ())
+        cfg["posture.q0"] = list(scene.home or ())
         for key, value in self.config.items():
             if key == "preset":
                 continue
@@ -247,9 +295,33 @@ class Scenario:
                 raise ScenarioError(f"config.{key}: {e}") from None
         return cfg
 
-    def scene_config(self) -> SceneConfig:
+    def _loop_config(self, timestep: float) -> LoopConfig:
+        unknown = sorted(set(self.loop) - set(_LOOP))
+        if unknown:
+            raise ScenarioError(f"loop.{unknown[0]}: unknown key (known: {', '.join(_LOOP)})")
+        try:
+            fields: dict[str, Any] = {k: (float(v) if _finite(v) else v) for k, v in self.loop.items()}
+            loop = LoopConfig(**fields)
+            loop.validate(timestep)
+        except LoopError as e:
+            raise ScenarioError(str(e)) from None
+        return loop
+
+    def _sensor_config(self) -> SensorConfig:
+        unknown = sorted(set(self.sensor) - set(_SENSOR))
+        if unknown:
+            raise ScenarioError(f"sensor.{unknown[0]}: unknown key (known: {', '.join(_SENSOR)})")
+        return SensorConfig(
+            cutoff_hz=_number(self.sensor, "cutoff_hz", 73.0, positive=True, where="sensor."),
+            noise=_number(self.sensor, "noise", 0.0, minimum=0.0, where="sensor."),
+            bias=tuple(_vector(self.sensor, "bias", 6, where="sensor.")),
+        )
+
+    def _scene_config(self) -> SceneConfig:
         values: dict[str, Any] = {}
         for key, value in self.scene.items():
+            if key in _LOOP:
+                raise ScenarioError(f"scene.{key}: a key of the loop now: set loop.{key}")
             f = _SCENE_FIELDS.get(key)
             if f is None:
                 raise ScenarioError(f"scene.{key}: unknown key (known: {', '.join(sorted(_SCENE_FIELDS))})")
@@ -270,16 +342,9 @@ class Scenario:
         for key in ("timestep", "plate_mass", "plate_stiffness", "tilt_stiffness", "armature", "servo_bandwidth"):
             if key in values and values[key] <= 0:
                 raise ScenarioError(f"scene.{key}: must be > 0, not {values[key]}")
-        for key in ("servo_kv_ratio", "plate_damping", "tilt_damping", "friction", "state_rate_hz", *_LATENCIES):
+        for key in ("servo_kv_ratio", "plate_damping", "tilt_damping", "friction"):
             if key in values and values[key] < 0:
                 raise ScenarioError(f"scene.{key}: must be ≥ 0, not {values[key]}")
-        for key in _LATENCIES:
-            if values.get(key, 0.0) > MAX_LATENCY:
-                raise ScenarioError(f"scene.{key}: {values[key]} s is more than {MAX_LATENCY} s")
-        rate = values.get("state_rate_hz", 0.0)
-        dt = values.get("timestep", _SCENE_FIELDS["timestep"].default)
-        if rate > 1.0 / dt + 1e-9:
-            raise ScenarioError(f"scene.state_rate_hz: {rate} Hz is faster than the physics ({1.0 / dt:g} Hz)")
         values["obstacles"] = tuple(tuple(float(v) for v in o["size"]) for o in self.obstacle)
         values["robot"] = self.robot
         try:
@@ -294,9 +359,27 @@ class Scenario:
 
     def to_dict(self) -> dict[str, Any]:
         """The scenario as data (what a run records in its metadata)."""
-        d = dataclasses.asdict(self)
-        d.pop("name")
-        return d
+        return {
+            f.name: copy.deepcopy(getattr(self, f.name))
+            for f in dataclasses.fields(self)
+            if f.name not in ("name", "_resolved")
+        }
+
+
+@dataclass(frozen=True)
+class Resolved:
+    """A scenario's parts, each of its own type (:meth:`Scenario.resolve`)."""
+
+    scene: SceneConfig
+    loop: LoopConfig
+    sensor: SensorConfig
+    #: The `[reference]` table (:func:`asmc.sim.runner.reference_path`).
+    reference: dict[str, Any]
+    faults: tuple[SensorFault, ...]
+    controller: ControllerKind
+    #: The controller's configuration and its period, s.
+    config: Any
+    ts: float
 
 
 @dataclass(frozen=True)

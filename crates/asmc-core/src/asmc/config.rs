@@ -12,6 +12,11 @@ use crate::safety::Safety;
 
 /// Level-2 tracking, eq. (37).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Tracking {
     /// `KT,v`, 1/s.
     pub kv: f64,
@@ -32,6 +37,11 @@ pub struct Tracking {
 /// note to eq. 37): the paper's reference is a path on the surface plus
 /// `γref`, while z, α, β are level 1's.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields, rename_all = "snake_case")
+)]
 pub enum NormalRows {
     /// The paper's full `A₂ = J` with zero error on z, α, β (their `pref`
     /// taken from the measured pose, so `e = ė = p̈ref = 0` there).
@@ -44,6 +54,11 @@ pub enum NormalRows {
 /// a bounded speed, orientation held, until the contact force reaches
 /// `switch_force`; then the sliding-mode level 1 takes over.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Approach {
     /// Start in the approach phase (`false`: start in contact).
     pub enabled: bool,
@@ -66,6 +81,11 @@ pub struct Approach {
 /// Every parameter of [`Asmc`](super::Asmc), SI units. [`Config::paper`] holds the values
 /// of §6.1 as printed; [`Config::sawyer`] the ones that work in simulation.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Config<const N: usize> {
     /// Control period `Ts`, s.
     pub ts: f64,

@@ -18,6 +18,11 @@ use crate::tick::{Input, Reference};
 /// Where the controller stops the arm, and what it checks its inputs for
 /// (each check a [`Fault`] that names it; `docs/safety.md`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Safety {
     /// Largest `|Fz|`, N.
     pub max_normal_force: f64,

@@ -1,5 +1,6 @@
-"""Metrics from a recorded run: the MCAP log written by :func:`asmc.sim.run`
-(or any recording with the same topics) read back into :class:`Traces`."""
+"""The MCAP run log read back: a log written by :func:`asmc.sim.run` (or
+any recording with the same topics) into :class:`Traces`, the limits the
+run was held to and its metadata (``asmc-sim report`` prints its metrics)."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ _TOPICS = (*_REQUIRED, "/asmc/phi", "/joint_states", "/log")
 _WRENCH = ("fx", "fy", "fz", "tx", "ty", "tz")
 
 
-class ReportError(ValueError):
+class LogError(ValueError):
     """A file that is not a readable run log."""
 
 
@@ -29,7 +30,7 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
 
     p = Path(path)
     if not p.is_file():
-        raise ReportError(f"{p}: no such file")
+        raise LogError(f"{p}: no such file")
     rows: dict[str, list[Any]] = {t: [] for t in _TOPICS}
     times: list[float] = []
     faults: list[str] = []
@@ -50,12 +51,12 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
                 rows[channel.topic].append(data)
         metadata = run_metadata(p)
     except (McapError, json.JSONDecodeError, OSError) as e:
-        raise ReportError(f"{p}: not a readable MCAP run log ({e})") from None
+        raise LogError(f"{p}: not a readable MCAP run log ({e})") from None
     n = min(len(rows[t]) for t in _REQUIRED)
     limits = Limits(**json.loads(metadata["limits_json"])) if "limits_json" in metadata else Limits()
     if n == 0:
         if not metadata and not faults:
-            raise ReportError(f"{p}: no control ticks and no run metadata: not a run log")
+            raise LogError(f"{p}: no control ticks and no run metadata: not a run log")
         empty = Traces.empty()
         empty.faults = faults
         return empty, limits, metadata  # the run stopped at its first tick
