@@ -53,14 +53,25 @@ def main() -> None:
 
     ctl.step(q, qd, f, p)  # raises if the tick is refused
     step = median_us(lambda: ctl.step(q, qd, f, p), 20000)
+    native = native_us(ctl, q, qd, f, p)
     noop = median_us(lambda: chain.dof, 200000)
     reference = median_us(lambda: np_ctl.step(Kin(model, data, site, q, qd), q, qd, f, p), 500)
     print(f"Asmc.step from Python:            {step:8.2f} us")
+    if native is not None:
+        print(f"the same tick in Rust (in-process):{native:8.2f} us   (Python / Rust {step / native:.2f}x)")
     six = six_joint_step()
     if six is not None:
         print(f"Asmc.step, 6 joints (UR5e):       {six:8.2f} us")
     print(f"no-op call into the extension:    {noop:8.2f} us")
     print(f"NumPy reference tick (+ MuJoCo):  {reference:8.2f} us")
+
+
+def native_us(ctl, q, qd, f, p) -> float | None:
+    """The same tick in Rust, in this process (None with an extension
+    without the hook, before asmc 0.4): best of 7 medians of 20000."""
+    if not hasattr(ctl, "_native_tick_seconds"):
+        return None
+    return float(np.median([ctl._native_tick_seconds(q, qd, f, p, 20000) for _ in range(7)]) * 1e6)
 
 
 def six_joint_step() -> float | None:

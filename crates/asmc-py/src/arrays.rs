@@ -34,13 +34,19 @@ pub fn vector_unchecked<const L: usize>(
         ))
     };
     let arr = obj.cast::<PyArray1<f64>>().map_err(|_| bad())?;
-    let ro = arr.try_readonly().map_err(|_| bad())?;
-    if ro.len() != L {
+    if arr.len() != L {
         return Err(bad());
     }
+    // A copy, so no borrow is held (numpy's borrow tracking costs more than
+    // the copy of a few numbers); a strided array is read element by element.
     let mut out = SVector::<f64, L>::zeros();
-    for (o, v) in out.iter_mut().zip(ro.as_array().iter()) {
-        *o = *v;
+    match arr.to_vec() {
+        Ok(v) => out.copy_from_slice(&v),
+        Err(_) => {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = arr.get_owned([i]).ok_or_else(bad)?;
+            }
+        }
     }
     Ok(out)
 }

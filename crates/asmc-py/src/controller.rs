@@ -317,6 +317,31 @@ macro_rules! controller_class {
                 })
             }
 
+            /// For benchmarks: seconds per tick of ``ticks`` ticks of this
+            /// controller's core ``step`` on one input, in Rust (no Python
+            /// in the loop), on a copy of the controller; as ``step``'s
+            /// arguments. The ratio to ``step`` from Python is what the
+            /// bindings cost.
+            #[allow(clippy::too_many_arguments)]
+            fn _native_tick_seconds(
+                &self,
+                q: &Bound<'_, PyAny>,
+                qd: &Bound<'_, PyAny>,
+                wrench: &Bound<'_, PyAny>,
+                reference: &Bound<'_, PyAny>,
+                ticks: usize,
+            ) -> PyResult<f64> {
+                each!(&self.inner, $any, ctl => {
+                    let input = input::<N>(q, qd, wrench, reference, None, None)?;
+                    let mut ctl = ctl.clone();
+                    let start = std::time::Instant::now();
+                    for _ in 0..ticks {
+                        std::hint::black_box(Controller::step(&mut ctl, std::hint::black_box(&input)).map_err(fault)?);
+                    }
+                    Ok(start.elapsed().as_secs_f64() / ticks.max(1) as f64)
+                })
+            }
+
             /// Start over: histories (rates, the fault checks); the ASMC
             /// also resets its weights and goes back to the approach phase.
             fn reset(&mut self) {
