@@ -33,6 +33,7 @@
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3, Vector6};
 
 use crate::constraints::{ContactTargets, LEVEL1_ROWS, constraint_values};
+use crate::controller::controller_basics;
 use crate::error::ConfigError;
 use crate::hierarchy::{Hierarchy, RowMask, hierarchy_for};
 use crate::jacobian_error::with_jacobian_error;
@@ -315,32 +316,11 @@ impl<const N: usize> Admittance<N> {
 }
 
 impl<const N: usize> Controller<N> for Admittance<N> {
-    type Config = AdmittanceConfig<N>;
+    controller_basics!(Admittance, AdmittanceConfig);
 
-    fn new(chain: Chain<N>, config: AdmittanceConfig<N>) -> Result<Self, ConfigError> {
-        Admittance::new(chain, config)
-    }
-    fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
-        Admittance::step(self, input)
-    }
-    fn reset(&mut self) {
-        Admittance::reset(self);
-    }
     /// Always [`Phase::Contact`]: the admittance law has no approach phase.
     fn phase(&self) -> Phase {
         Phase::Contact
-    }
-    fn chain(&self) -> &Chain<N> {
-        &self.chain
-    }
-    fn config(&self) -> &AdmittanceConfig<N> {
-        &self.config
-    }
-    fn period(&self) -> f64 {
-        self.config.ts
-    }
-    fn safety(&self) -> &Safety {
-        &self.config.safety
     }
     fn force_targets(&self) -> ForceTargets {
         ForceTargets {

@@ -86,3 +86,37 @@ pub trait Controller<const N: usize>: Sized {
     /// The forces it holds the contact to: `Fz,ref` and the lateral bounds.
     fn force_targets(&self) -> ForceTargets;
 }
+
+/// The parts of a [`Controller`] impl that every controller of this crate
+/// writes alike: its config type, and `new`, `step`, `reset`, `chain`,
+/// `config`, `period`, `safety` from its inherent methods and its `chain`
+/// and `config` fields (whose config has `ts` and `safety`).
+macro_rules! controller_basics {
+    ($controller:ident, $config:ident) => {
+        type Config = $config<N>;
+
+        fn new(chain: Chain<N>, config: $config<N>) -> Result<Self, ConfigError> {
+            $controller::new(chain, config)
+        }
+        fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
+            $controller::step(self, input)
+        }
+        fn reset(&mut self) {
+            $controller::reset(self);
+        }
+        fn chain(&self) -> &Chain<N> {
+            &self.chain
+        }
+        fn config(&self) -> &$config<N> {
+            &self.config
+        }
+        fn period(&self) -> f64 {
+            self.config.ts
+        }
+        fn safety(&self) -> &Safety {
+            &self.config.safety
+        }
+    };
+}
+
+pub(crate) use controller_basics;

@@ -39,6 +39,7 @@ use config::kind;
 use tracking::{bound_error, tracking_target};
 
 use crate::constraints::{ConstraintValues, LEVEL1_ROWS, constraint_values, level1_task};
+use crate::controller::controller_basics;
 use crate::gains::{AdaptiveWeight, ConstraintKind, GainMode, reaching_floor, sign};
 use crate::hierarchy::{Hierarchy, RowMask, hierarchy_for};
 use crate::jacobian_error::with_jacobian_error;
@@ -333,31 +334,10 @@ impl<const N: usize> Asmc<N> {
 }
 
 impl<const N: usize> Controller<N> for Asmc<N> {
-    type Config = Config<N>;
+    controller_basics!(Asmc, Config);
 
-    fn new(chain: Chain<N>, config: Config<N>) -> Result<Self, ConfigError> {
-        Asmc::new(chain, config)
-    }
-    fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
-        Asmc::step(self, input)
-    }
-    fn reset(&mut self) {
-        Asmc::reset(self);
-    }
     fn phase(&self) -> Phase {
         self.phase
-    }
-    fn chain(&self) -> &Chain<N> {
-        &self.chain
-    }
-    fn config(&self) -> &Config<N> {
-        &self.config
-    }
-    fn period(&self) -> f64 {
-        self.config.ts
-    }
-    fn safety(&self) -> &Safety {
-        &self.config.safety
     }
     fn force_targets(&self) -> ForceTargets {
         let t = &self.config.targets;
