@@ -49,7 +49,7 @@ def main() -> None:
     name = sys.argv[1] if len(sys.argv) > 1 else "dynamic"
     s = Scenario.load(name)
     runs = []
-    for _ in range(3):
+    for _ in range(5):
         with tempfile.TemporaryDirectory() as tmp:
             r = run(s, record=f"{tmp}/{name}.mcap")
         assert r.traces.command is not None
@@ -57,7 +57,7 @@ def main() -> None:
         runs.append((bare(s, r.traces.command), r.wall_time, plain.wall_time))
     b, w, p = min(runs, key=lambda x: x[1] / x[0])
     ticks = round(s.duration / 0.02)
-    print(f"{name}: {s.duration:g} s simulated ({ticks} ticks of 10 physics steps); best of 3 by ratio")
+    print(f"{name}: {s.duration:g} s simulated ({ticks} ticks of 10 physics steps); best of 5 by ratio")
     print(f"  bare MuJoCo, same motion (mj_step nstep=10): {b:.2f} s wall ({s.duration / b:.0f}x real time)")
     print(f"  asmc.sim.run, MCAP logging:                {w:.2f} s wall ({s.duration / w:.0f}x real time)")
     print(f"  asmc.sim.run, no log:                      {p:.2f} s wall ({s.duration / p:.0f}x real time)")

@@ -55,6 +55,37 @@ def test_commands_reach_the_servos_after_their_latency():
     assert acting.tolist() == [0.0] * 13 + [1.0] * 10 + [2.0] * 7
 
 
+@pytest.mark.parametrize("lag,hold", [(0, 1), (3, 1), (1, 5), (2, 5), (12, 1), (7, 3), (0, 10)])
+def test_a_delay_reads_what_a_full_history_would_give(lag, hold):
+    """The ring buffer against the plain rule on the whole history: step
+    max(⌊(newest − lag) / hold⌋ hold, 0), blocks of any length."""
+    rng = np.random.default_rng(lag * 10 + hold)
+    d, history = Delay(lag, hold), []
+    for _ in range(40):
+        n = int(rng.integers(1, 25))
+        block = rng.normal(size=(n, 3))
+        d.push(block)
+        history.extend(block)
+        newest = len(history) - 1
+        expected = history[max((newest - lag) // hold * hold, 0)]
+        np.testing.assert_array_equal(d.read(), expected)
+
+
+@pytest.mark.parametrize("latency", [0, 1, 2, 9, 10, 11, 23])
+def test_the_command_queue_matches_a_step_by_step_rule(latency):
+    """Each physics step acts on the newest command sent at least `latency`
+    steps before it (zero before the first)."""
+    rng = np.random.default_rng(latency)
+    q, sent = CommandQueue(latency, STEPS, width=2), []
+    for tick in range(12):
+        command = rng.normal(size=2)
+        sent.append((tick * STEPS + latency, command))
+        rows = q.rows(command)
+        for j in range(STEPS):
+            due = [c for at, c in sent if at <= tick * STEPS + j]
+            np.testing.assert_array_equal(rows[j], due[-1] if due else np.zeros(2))
+
+
 def settled(config: SceneConfig, loop: LoopConfig = SAWYER) -> tuple[Scene, ForceTorqueSensor, Loop]:
     scene = Scene.build(config)
     sensor = ForceTorqueSensor(scene)
@@ -133,18 +164,22 @@ def test_the_controller_reads_the_wrench_as_old_as_the_loop_makes_it():
     assert now == pytest.approx(filtered[-1]) and not np.allclose(w, now, rtol=0, atol=0.1)
 
 
-def test_the_filter_gives_the_same_reading_per_step_as_per_block():
+@pytest.mark.parametrize("noise", [0.0, 0.1])  # 0: the fused block (the map after the filter's sum)
+def test_the_filter_gives_the_same_reading_per_step_as_per_block(noise):
     scene, _, _ = settled(SceneConfig(preload=0.0017))
-    sd = np.empty((STEPS, scene.model.nsensordata))
-    scene.advance(np.array([0, 0, 0, 0.05, 0, 0, 0.0]), mocap(scene), sd)
-    block, steps = ForceTorqueSensor(scene, noise=0.1, seed=3), ForceTorqueSensor(scene, noise=0.1, seed=3)
-    filtered = np.empty((STEPS, 6))
-    a = block.update_block(sd)
-    b = steps.update_block(sd, filtered_out=filtered)
-    assert a == pytest.approx(b, rel=1e-12) and filtered[-1] == pytest.approx(b, abs=0)
-    one = ForceTorqueSensor(scene, noise=0.1, seed=3)
-    singles = [one.update_block(sd[k : k + 1]).copy() for k in range(STEPS)]
-    assert np.array(singles) == pytest.approx(filtered, rel=1e-12)
+    sd = np.empty((2, STEPS, scene.model.nsensordata))
+    for k in range(2):  # two blocks: the filter starts in the first
+        scene.advance(np.array([0, 0, 0, 0.05, 0, 0, 0.0]), mocap(scene), sd[k])
+    bias = (0.3, -0.2, 0.5, 0.01, -0.02, 0.03)
+    make = lambda: ForceTorqueSensor(scene, noise=noise, bias=bias, seed=3)  # noqa: E731
+    block, steps, one = make(), make(), make()
+    filtered = np.empty((2, STEPS, 6))
+    for k in range(2):
+        a = block.update_block(sd[k])
+        b = steps.update_block(sd[k], filtered_out=filtered[k])
+        assert a == pytest.approx(b, rel=1e-12, abs=1e-12) and filtered[k, -1] == pytest.approx(b, abs=0)
+    singles = [one.update_block(row[None]).copy() for row in sd.reshape(-1, sd.shape[-1])]
+    assert np.array(singles) == pytest.approx(filtered.reshape(-1, 6), rel=1e-12, abs=1e-12)
 
 
 @pytest.mark.parametrize("scale", [0.5, 2.0])

@@ -1,5 +1,5 @@
 """The wheel `scripts/test` built (`target/wheels/`): one abi3 wheel that
-installs, without a Rust toolchain, on every CPython from 3.9 found here
+installs, without a Rust toolchain, on every CPython from 3.10 found here
 (on PATH as `python3.X`, or under pyenv), each in a fresh virtual
 environment, and runs a controller tick there.
 
@@ -39,10 +39,10 @@ print("ok", sys.version_info[0], sys.version_info[1], asmc._core.__file__.rsplit
 
 
 def _interpreters() -> dict[int, str]:
-    """CPython 3.9 and later that run here, by minor version."""
+    """CPython 3.10 and later that run here, by minor version."""
     root = Path(os.environ.get("PYENV_ROOT", Path.home() / ".pyenv"))
     found: dict[int, str] = {sys.version_info[1]: sys.executable}
-    for minor in range(9, 20):
+    for minor in range(10, 20):
         candidates = [
             shutil.which(f"python3.{minor}"),
             *map(str, sorted(root.glob(f"versions/3.{minor}.*/bin/python3"))),
@@ -59,7 +59,7 @@ def _interpreters() -> dict[int, str]:
 def test_one_abi3_wheel_was_built():
     assert len(WHEELS) == 1, f"expected one wheel in target/wheels (scripts/test builds it), found {WHEELS}"
     name = WHEELS[0].name
-    assert "-cp39-abi3-" in name, name
+    assert "-cp310-abi3-" in name, name
 
 
 @pytest.mark.parametrize("minor", sorted(_interpreters()))

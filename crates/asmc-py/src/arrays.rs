@@ -23,6 +23,7 @@ fn describe(obj: &Bound<'_, PyAny>) -> String {
 /// A float64 array of shape `(L,)`, its values as they are (NaN and
 /// infinities included: for the core's own checks, which name the field
 /// in their `ControlFault`).
+#[allow(unsafe_code)] // one read of a contiguous array, see SAFETY below
 pub fn vector_unchecked<const L: usize>(
     obj: &Bound<'_, PyAny>,
     name: &str,
@@ -38,10 +39,13 @@ pub fn vector_unchecked<const L: usize>(
         return Err(bad());
     }
     // A copy, so no borrow is held (numpy's borrow tracking costs more than
-    // the copy of a few numbers); a strided array is read element by element.
+    // the copy of a few numbers) and nothing is allocated; a strided array
+    // is read element by element.
     let mut out = SVector::<f64, L>::zeros();
-    match arr.to_vec() {
-        Ok(v) => out.copy_from_slice(&v),
+    // SAFETY: the GIL is held and no Python code runs until the values are
+    // copied, so nothing writes the array while the slice lives.
+    match unsafe { arr.as_slice() } {
+        Ok(v) => out.copy_from_slice(v),
         Err(_) => {
             for (i, o) in out.iter_mut().enumerate() {
                 *o = arr.get_owned([i]).ok_or_else(bad)?;

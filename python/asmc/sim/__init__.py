@@ -28,10 +28,10 @@ Example::
 
 import sys
 
-if sys.version_info < (3, 11):  # noqa: UP036 (the wheel installs from 3.9, this package needs 3.11)
+if sys.version_info < (3, 11):  # noqa: UP036 (the wheel installs from 3.10, this package needs 3.11)
     raise ImportError(
         f"asmc.sim needs Python 3.11 or newer (this is {sys.version.split()[0]}); "
-        "the controllers, kinematics and recorder (`import asmc`) work from 3.9"
+        "the controllers, kinematics and recorder (`import asmc`) work from 3.10"
     )
 
 import os

@@ -138,7 +138,10 @@ class Delay:
         if lag < 0 or hold < 1:
             raise ValueError(f"lag {lag} must be ≥ 0 and hold {hold} ≥ 1")
         self.lag, self.hold = lag, hold
-        self._rows: deque[np.ndarray] = deque(maxlen=lag + hold)
+        # A ring of the last lag + hold steps (enough for any read): step s
+        # at row s mod capacity, allocated at the first push.
+        self._capacity = lag + hold
+        self._ring: np.ndarray | None = None
         self._newest = -1  # index of the newest step pushed
 
     @property
@@ -148,17 +151,27 @@ class Delay:
 
     def push(self, rows: np.ndarray) -> None:
         """The values of the steps just run, oldest first (steps × width)."""
-        for row in np.asarray(rows):
-            self._rows.append(row.copy())
-        self._newest += len(rows)
+        rows = np.asarray(rows)
+        n, cap = len(rows), self._capacity
+        if self._ring is None:
+            self._ring = np.empty((cap, rows.shape[1]))
+        keep = rows[-cap:]  # older rows can never be read again
+        first = (self._newest + 1 + n - len(keep)) % cap
+        split = min(len(keep), cap - first)
+        self._ring[first : first + split] = keep[:split]
+        self._ring[: len(keep) - split] = keep[split:]
+        self._newest += n
 
     def read(self) -> np.ndarray:
-        """The value the controller sees now."""
-        if self._newest < 0:
+        """The value the controller sees now (a view, valid until the next
+        :meth:`push`)."""
+        if self._ring is None:
             raise ValueError("Delay.read before any push")
+        # The newest sample at least `lag` steps old; it is never older than
+        # the ring (lag + hold steps), and before the history reaches back
+        # that far the first step stands in.
         sample = max((self._newest - self.lag) // self.hold * self.hold, 0)
-        back = self._newest - sample  # steps before the newest
-        return self._rows[max(len(self._rows) - 1 - back, 0)]
+        return self._ring[sample % self._capacity]
 
 
 class CommandQueue:
@@ -178,10 +191,13 @@ class CommandQueue:
         the command acting at each (steps × width)."""
         self._pending.append((self._step + self.latency, np.asarray(command, dtype=float).copy()))
         out = np.empty((self.steps, len(self._acting)))
-        for j in range(self.steps):
-            while self._pending and self._pending[0][0] <= self._step + j:
-                self._acting = self._pending.popleft()[1]
-            out[j] = self._acting
+        start = 0  # rows before it are written
+        while self._pending and self._pending[0][0] < self._step + self.steps:
+            at, acting = self._pending.popleft()
+            j = max(at - self._step, start)
+            out[start:j] = self._acting
+            self._acting, start = acting, j
+        out[start:] = self._acting
         self._step += self.steps
         return out
 

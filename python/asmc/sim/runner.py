@@ -155,6 +155,7 @@ def run(
         meta = _metadata(s, cfg, limits) | {"friction_json": json.dumps(scene.contact_friction())}
         rec = asmc.Recorder(str(mcap_path), meta, chain=chain)
     events = _events(s, parts)
+    springs = None  # the plate's stiffness last set
     done = 0
     every = max(ticks // 100, 1)
     start = time.perf_counter()
@@ -164,8 +165,9 @@ def run(
             if tick % CHUNK_TICKS == 0:
                 rows = timeline.controls(t, min(CHUNK_TICKS, ticks - tick) * steps)
                 normal, tilt = timeline.stiffness(t + ts * np.arange(CHUNK_TICKS))
-            if timeline.varies_stiffness:
-                scene.set_plate_stiffness(normal[tick % CHUNK_TICKS], tilt[tick % CHUNK_TICKS])
+            if timeline.varies_stiffness and (k := (normal[tick % CHUNK_TICKS], tilt[tick % CHUNK_TICKS])) != springs:
+                scene.set_plate_stiffness(*k)
+                springs = k
             q, qd = loop.state()
             p_ref = reference(t)
             if faulty:

@@ -84,6 +84,14 @@ class ForceTorqueSensor:
         the filtered wrench after the last. `raw_out` (rows × 6), if given,
         receives each step's unfiltered reading (with noise and bias), and
         `filtered_out` (rows × 6) each step's filtered one."""
+        if self.filtered is not None and self.noise == 0 and raw_out is None and filtered_out is None:
+            # The common block: the filter's weighted sum taken over the raw
+            # sensor data before the (linear) map, one small product (the
+            # weights sum to 1 − decay).
+            decay, weights = self._block_weights(len(sensordata))
+            mapped = (weights @ sensordata[:, :9]) @ self._map.T
+            self.filtered = decay * self.filtered + mapped + (1 - decay) * self.bias
+            return self.filtered
         w = self.convert(sensordata) + self.bias
         if self.noise > 0:
             w += self.rng.normal(0.0, self.noise, w.shape)
