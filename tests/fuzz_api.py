@@ -65,6 +65,10 @@ class Bytes:
         raw = bytes(self.byte() for _ in range(8))
         return struct.unpack("<d", raw)[0]
 
+    def within(self, lo: float, hi: float) -> float:
+        """A uniform number in [lo, hi] from two bytes."""
+        return lo + (hi - lo) * int.from_bytes(bytes([self.byte(), self.byte()]), "little") / 65535
+
     def text(self) -> str:
         n = self.byte() % 24
         chars = [
@@ -168,25 +172,61 @@ def _controller(b: Bytes) -> tuple[asmc.Asmc | asmc.Admittance, asmc.Chain]:
     return (asmc.Asmc(chain, cfg) if smc else asmc.Admittance(chain, cfg)), chain
 
 
+class TickStats:
+    """What the tick areas did, over every input since the last
+    :meth:`clear`: ticks stepped, accepted (a command), and the most
+    accepted ticks one controller state carried (until a reset)."""
+
+    ticks = accepted = carried = 0
+
+    @classmethod
+    def clear(cls) -> None:
+        cls.ticks = cls.accepted = cls.carried = 0
+
+
+def _tick_arguments(b: Bytes, q0: np.ndarray, pose: np.ndarray) -> list[Any]:
+    """A plausible contact (torques within ±2 N·m, Fz in [−40, −1] N, joint
+    rates within ±0.2 rad/s) and, about one tick in ten, one argument broken:
+    a bad value in it, or the wrong length, shape, dtype or type."""
+    n = len(q0)
+    q = q0 + np.array([b.within(-0.3, 0.3) for _ in range(n)])
+    qd = np.array([b.within(-0.2, 0.2) for _ in range(n)])
+    w = np.array([b.within(-15, 15), b.within(-15, 15), b.within(-40, -1), *(b.within(-2, 2) for _ in range(3))])
+    p = pose + np.array([b.within(-0.03, 0.03) for _ in range(6)])
+    args: list[Any] = [q, qd, w, p]
+    if b.byte() > 200:
+        args += [np.array([b.within(-0.1, 0.1) for _ in range(6)]), np.array([b.within(-1, 1) for _ in range(6)])]
+    if b.byte() < 26:
+        i = b.byte() % len(args)
+        if b.byte() & 1:
+            args[i][b.byte() % len(args[i])] = b.number(0.0, 1e3)
+        else:
+            with np.errstate(over="ignore", invalid="ignore"):
+                args[i] = b._variant(args[i], len(args[i]))
+    return args
+
+
 def _ticks(b: Bytes) -> None:
     ctl, chain = _controller(b)
     q0 = np.array(UR5E_HOME if chain.dof == 6 else asmc.AsmcConfig.sawyer()["posture.q0"])
     pose = chain.kinematics(q0).pose_vector
+    carried = 0
     for _ in range(60):
         if not b.more():
             return
-        q = b.array(chain.dof, q0, 0.5)
-        qd = b.array(chain.dof, 0.0, 1.0)
-        w = b.array(6, [0.0, 0.0, -15.0, 0.0, 0.0, 0.0], 10.0)
-        p = b.array(6, pose, 0.05)
-        extra = [b.array(6, 0.0, 0.2), b.array(6, 0.0, 2.0)] if b.byte() > 200 else []
+        args = _tick_arguments(b, q0, pose)
+        TickStats.ticks += 1
         try:
-            qdd, diag = ctl.step(q, qd, w, p, *extra)
+            qdd, diag = ctl.step(*args)
         except TYPED:
             continue
         _check_tick(qdd, diag, chain.dof)
+        TickStats.accepted += 1
+        carried += 1
+        TickStats.carried = max(TickStats.carried, carried)
         if b.byte() == 254:
             ctl.reset()
+            carried = 0
 
 
 def _urdf(b: Bytes) -> None:

@@ -23,6 +23,18 @@ def test_the_committed_corpus_passes(path):
     fuzz_api.one_input(path.read_bytes())
 
 
+def test_the_corpus_ticks_reach_the_control_law():
+    """At least half of the corpus' ticks give a command, and one input
+    carries a controller's state through more than 50 accepted ticks (of
+    its 60)."""
+    fuzz_api.TickStats.clear()
+    for path in CORPUS:
+        fuzz_api.one_input(path.read_bytes())
+    s = fuzz_api.TickStats
+    assert s.ticks > 100 and 2 * s.accepted >= s.ticks, (s.accepted, s.ticks)
+    assert s.carried > 50, s.carried
+
+
 def test_random_inputs_raise_only_typed_errors():
     rng = np.random.default_rng(5)
     for i in range(300):

@@ -1,7 +1,9 @@
 """The wheel `scripts/test` built (`target/wheels/`): one abi3 wheel that
 installs, without a Rust toolchain, on every CPython from 3.10 found here
 (on PATH as `python3.X`, or under pyenv), each in a fresh virtual
-environment, and runs a controller tick there.
+environment, and runs a controller tick there. The versions that must be
+found are `$ASMC_WHEEL_PYTHONS` (`scripts/test` asks for 3.10–3.13): a
+missing one fails, so one interpreter cannot stand for all.
 
 `ASMC_WHEELS=DIR pytest tests/test_wheel.py` tests the wheel in DIR instead,
 e.g. the manylinux2014 one `scripts/wheel` builds into `target/dist`."""
@@ -56,15 +58,38 @@ def _interpreters() -> dict[int, str]:
     return found
 
 
+def required() -> list[int]:
+    """The minor versions the wheel must be tested on: ``$ASMC_WHEEL_PYTHONS``
+    (``scripts/test`` sets "3.10 3.11 3.12 3.13"), else the running one."""
+    spec = os.environ.get("ASMC_WHEEL_PYTHONS", "").split()
+    if not spec:
+        return [sys.version_info[1]]
+    minors = []
+    for v in spec:
+        major, _, minor = v.partition(".")
+        assert major == "3" and minor.isdigit(), f"ASMC_WHEEL_PYTHONS: {v!r} is not 3.N"
+        minors.append(int(minor))
+    return minors
+
+
+def test_every_required_interpreter_is_here():
+    missing = sorted(set(required()) - set(_interpreters()))
+    assert not missing, (
+        f"no CPython {', '.join(f'3.{m}' for m in missing)} with venv and ensurepip here "
+        "(ASMC_WHEEL_PYTHONS asks for them)"
+    )
+
+
 def test_one_abi3_wheel_was_built():
     assert len(WHEELS) == 1, f"expected one wheel in target/wheels (scripts/test builds it), found {WHEELS}"
     name = WHEELS[0].name
     assert "-cp310-abi3-" in name, name
 
 
-@pytest.mark.parametrize("minor", sorted(_interpreters()))
+@pytest.mark.parametrize("minor", sorted(set(required()) | set(_interpreters())))
 def test_the_wheel_installs_and_runs_on_each_cpython(tmp_path, minor):
-    python = _interpreters()[minor]
+    python = _interpreters().get(minor)
+    assert python, f"CPython 3.{minor} is required (ASMC_WHEEL_PYTHONS) but not found"
     venv = tmp_path / "venv"
     subprocess.run([python, "-m", "venv", str(venv)], check=True)
     pip = [str(venv / "bin" / "python"), "-m", "pip", "install", "--quiet", "--disable-pip-version-check"]

@@ -5,9 +5,14 @@
 //!   whose kinematics are finite or a typed error;
 //! - [`asmc_ticks`], [`admittance_ticks`]: a controller built from an
 //!   arbitrarily edited configuration (a [`ConfigError`] naming the field,
-//!   or a controller) steps through up to 200 ticks of arbitrary finite and
-//!   non-finite inputs, its state carried between ticks: every tick is a
-//!   [`Fault`] or a command whose `q̈c` is finite;
+//!   or a controller) steps through up to 200 ticks, its state carried
+//!   between ticks: every tick is a [`Fault`] that tells the caller to stop
+//!   the arm, or a command whose `q̈c` and diagnostics are finite. Most
+//!   ticks are plausible (a tool in contact: torques within ±2 N·m, Fz in
+//!   [−40, −1] N, joint rates within ±0.2 rad/s), so they reach the control
+//!   law and its state; about one in ten has one value broken (NaN, ±∞,
+//!   huge, beyond a safety limit, any bits). [`asmc_run`] and
+//!   [`admittance_run`] say how many ticks were accepted ([`TickStats`]);
 //! - [`recording`]: an MCAP log of hostile strings (metadata, frame id, log
 //!   messages, entity ids) and non-finite values is a valid MCAP file whose
 //!   every message is valid JSON and whose log messages read back exactly.
@@ -92,7 +97,14 @@ fn check_chain<const N: usize>(chain: Result<Chain<N>, ChainError>) {
             assert_eq!(c.joints().len(), N);
             // Kinematics at the zero configuration: finite or a typed error.
             if let Ok(k) = c.kinematics(&SVector::zeros(), &SVector::zeros()) {
-                let _ = k.pose_vector();
+                let pose = k.pose_vector();
+                assert!(
+                    pose.iter()
+                        .chain(k.jacobian_base.iter())
+                        .chain(k.jacobian_tool.iter())
+                        .all(|v| v.is_finite()),
+                    "non-finite kinematics: pose {pose:?}"
+                );
             }
         }
     }
@@ -164,38 +176,116 @@ fn edit_admittance(c: &mut AdmittanceConfig<7>, u: &mut Unstructured<'_>) {
     }
 }
 
-/// The inputs of one tick near `q0` (sometimes far, sometimes broken).
-fn input(u: &mut Unstructured<'_>, q0: &SVector<f64, 7>, pose: &Vector6<f64>) -> Input<7> {
-    let q = vector(u, q0, 0.5);
-    let qd = vector(u, &SVector::zeros(), 1.0);
-    let wrench = vector(u, &Vector6::new(0.0, 0.0, -15.0, 0.0, 0.0, 0.0), 30.0);
-    let p = vector(u, pose, 0.05);
-    let reference = if u.arbitrary().unwrap_or(false) {
-        Reference::Trajectory {
-            pose: p,
-            velocity: vector(u, &Vector6::zeros(), 0.2),
-            acceleration: vector(u, &Vector6::zeros(), 2.0),
-        }
-    } else {
-        Reference::Pose(p)
-    };
-    Input {
-        q,
-        qd,
-        wrench,
-        reference,
+/// A uniform number in `[lo, hi]` from two bytes.
+fn within(u: &mut Unstructured<'_>, lo: f64, hi: f64) -> f64 {
+    let r: u16 = u.arbitrary().unwrap_or(0);
+    lo + (hi - lo) * f64::from(r) / f64::from(u16::MAX)
+}
+
+/// A value that breaks a tick: non-finite, huge, beyond a safety limit
+/// (a pull, a torque, a force), or any bits.
+fn broken(u: &mut Unstructured<'_>) -> f64 {
+    match u.arbitrary::<u8>().unwrap_or(0) % 10 {
+        0 => f64::NAN,
+        1 => f64::INFINITY,
+        2 => f64::NEG_INFINITY,
+        3 => 1e300,
+        4 => -1e300,
+        5 => 20.0,   // a pull, or a lateral force and a torque beyond their limits
+        6 => -200.0, // beyond the normal force limit
+        7 => 5.0,    // a torque beyond 3 N·m
+        8 => f64::MIN_POSITIVE,
+        _ => f64::from_bits(u.arbitrary().unwrap_or(0)),
     }
 }
 
-fn check_tick(r: Result<Output<7>, Fault>) {
+/// The inputs of one tick: a plausible contact near `q0` and `pose`, or,
+/// about one tick in ten, the same with one value [`broken`].
+fn input(u: &mut Unstructured<'_>, q0: &SVector<f64, 7>, pose: &Vector6<f64>) -> Input<7> {
+    let q = SVector::<f64, 7>::from_fn(|i, _| q0[i] + within(u, -0.3, 0.3));
+    let qd = SVector::<f64, 7>::from_fn(|_, _| within(u, -0.2, 0.2));
+    let wrench = Vector6::new(
+        within(u, -15.0, 15.0),
+        within(u, -15.0, 15.0),
+        within(u, -40.0, -1.0),
+        within(u, -2.0, 2.0),
+        within(u, -2.0, 2.0),
+        within(u, -2.0, 2.0),
+    );
+    let p = Vector6::from_fn(|i, _| pose[i] + within(u, -0.03, 0.03));
+    let mut tick = Input::new(q, qd, wrench, p);
+    if u.arbitrary().unwrap_or(false) {
+        tick.reference = Reference::Trajectory {
+            pose: p,
+            velocity: Vector6::from_fn(|_, _| within(u, -0.1, 0.1)),
+            acceleration: Vector6::from_fn(|_, _| within(u, -1.0, 1.0)),
+        };
+    }
+    if u.arbitrary::<u8>().unwrap_or(0) < 26 {
+        let at = usize::from(u.arbitrary::<u8>().unwrap_or(0));
+        let bad = broken(u);
+        match at % 4 {
+            0 => tick.q[at / 4 % 7] = bad,
+            1 => tick.qd[at / 4 % 7] = bad,
+            2 => tick.wrench[at / 4 % 6] = bad,
+            _ => match &mut tick.reference {
+                Reference::Pose(p) => p[at / 4 % 6] = bad,
+                Reference::Trajectory { velocity, .. } => velocity[at / 4 % 6] = bad,
+            },
+        }
+    }
+    tick
+}
+
+/// What a run of ticks did: for the seed corpus' test, which asserts that
+/// the fuzzed ticks mostly reach the control law.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct TickStats {
+    /// Ticks stepped.
+    pub ticks: usize,
+    /// Ticks that gave a command (the rest were faults).
+    pub accepted: usize,
+    /// The most accepted ticks one controller state went through (faults
+    /// in between do not reset it; a `reset` does).
+    pub carried: usize,
+}
+
+impl TickStats {
+    fn add(&mut self, accepted: bool, since_reset: &mut usize) {
+        self.ticks += 1;
+        if accepted {
+            self.accepted += 1;
+            *since_reset += 1;
+            self.carried = self.carried.max(*since_reset);
+        }
+    }
+}
+
+/// A tick's result as the library promises it: a finite command with
+/// finite diagnostics, or a fault that says to stop the arm. Returns
+/// whether the tick was accepted.
+fn check_tick<const N: usize>(r: &Result<Output<N>, Fault>) -> bool {
     match r {
-        Ok(out) => assert!(
-            out.qdd.iter().all(|v| v.is_finite()),
-            "a non-finite command: {:?}",
-            out.qdd
-        ),
+        Ok(out) => {
+            let d = &out.diagnostics;
+            let finite = |name: &str, v: &[f64]| {
+                assert!(v.iter().all(|x| x.is_finite()), "non-finite {name}: {v:?}");
+            };
+            finite("qdd", out.qdd.as_slice());
+            finite("sigma", d.sigma.as_slice());
+            finite("phi", d.phi.as_slice());
+            finite("weights", d.weights.as_slice());
+            finite("gains", d.gains.as_slice());
+            finite("pose", d.pose.as_slice());
+            true
+        }
         Err(fault) => {
-            assert!(fault.to_string().contains("stop the arm") || !fault.to_string().is_empty())
+            let message = fault.to_string();
+            assert!(
+                message.ends_with("stop the arm"),
+                "a fault that does not say to stop: {message}"
+            );
+            false
         }
     }
 }
@@ -214,6 +304,11 @@ fn home_pose(q0: &SVector<f64, 7>) -> Vector6<f64> {
 
 /// [`asmc_ticks`]: edited config, then up to 200 ticks.
 pub fn asmc_ticks(data: &[u8]) {
+    asmc_run(data);
+}
+
+/// [`asmc_ticks`] with its [`TickStats`].
+pub fn asmc_run(data: &[u8]) -> TickStats {
     let mut u = Unstructured::new(data);
     let mut c = if u.arbitrary().unwrap_or(true) {
         Config::sawyer()
@@ -226,24 +321,36 @@ pub fn asmc_ticks(data: &[u8]) {
     }
     let q0 = Config::sawyer().posture.q0;
     let pose = home_pose(&q0);
+    let mut stats = TickStats::default();
     let mut ctl = match Asmc::new(sawyer(), c) {
         Ok(ctl) => ctl,
-        Err(e) => return check_config(&e),
+        Err(e) => {
+            check_config(&e);
+            return stats;
+        }
     };
+    let mut since_reset = 0;
     for _ in 0..200 {
         if u.is_empty() {
             break;
         }
         if u.arbitrary().unwrap_or(0u8) == 255 {
             ctl.reset();
+            since_reset = 0;
         }
         let tick = input(&mut u, &q0, &pose);
-        check_tick(ctl.step(&tick));
+        stats.add(check_tick(&ctl.step(&tick)), &mut since_reset);
     }
+    stats
 }
 
 /// [`admittance_ticks`]: edited config, then up to 200 ticks.
 pub fn admittance_ticks(data: &[u8]) {
+    admittance_run(data);
+}
+
+/// [`admittance_ticks`] with its [`TickStats`].
+pub fn admittance_run(data: &[u8]) -> TickStats {
     let mut u = Unstructured::new(data);
     let mut c = AdmittanceConfig::paper();
     let edits: u8 = u.arbitrary().unwrap_or(0);
@@ -252,17 +359,27 @@ pub fn admittance_ticks(data: &[u8]) {
     }
     let q0 = c.posture.q0;
     let pose = home_pose(&q0);
+    let mut stats = TickStats::default();
     let mut ctl = match Admittance::new(sawyer(), c) {
         Ok(ctl) => ctl,
-        Err(e) => return check_config(&e),
+        Err(e) => {
+            check_config(&e);
+            return stats;
+        }
     };
+    let mut since_reset = 0;
     for _ in 0..200 {
         if u.is_empty() {
             break;
         }
+        if u.arbitrary().unwrap_or(0u8) == 255 {
+            ctl.reset();
+            since_reset = 0;
+        }
         let tick = input(&mut u, &q0, &pose);
-        check_tick(ctl.step(&tick));
+        stats.add(check_tick(&ctl.step(&tick)), &mut since_reset);
     }
+    stats
 }
 
 /// A `Write + Seek` buffer that stays readable after the recorder that

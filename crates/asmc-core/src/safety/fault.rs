@@ -128,8 +128,8 @@ impl fmt::Display for Fault {
                 f,
                 "joint {joint} at {value} is at its limit [{lower}, {upper}]; stop the arm"
             ),
-            Self::Kinematics(e) => write!(f, "kinematics: {e}"),
-            Self::Hierarchy(e) => write!(f, "hierarchy: {e}"),
+            Self::Kinematics(e) => write!(f, "kinematics: {e}; stop the arm"),
+            Self::Hierarchy(e) => write!(f, "hierarchy: {e}; stop the arm"),
         }
     }
 }
