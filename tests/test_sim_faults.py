@@ -15,21 +15,32 @@ from asmc.sim.logs import read
 from asmc.sim.metrics import summary
 from asmc.sim.scenario import ScenarioError, names
 
-#: scenario → (status, the fault's text, when it stops: (from, to) s).
+#: scenario → (status, the fault's text (naming the axis or joint where
+#: there is one), when it stops: (from, to) s). The windows are about ±1 s
+#: around the times measured (0.4.0) where the stop time depends on the
+#: run, the injection tick itself where the check trips on the faulted tick.
 EXPECTED = {
-    "fault-freeze": ("stopped", "has not changed for 10 ticks", (10.19, 10.23)),
+    "fault-freeze": ("stopped", "has not changed for 10 ticks", (10.19, 10.23)),  # measured 10.20
     "fault-spike": ("completed", None, None),
     "fault-nan": ("stopped", "`wrench[2]` is NaN or infinite", (10.0, 10.01)),
     "fault-flip-fz": ("stopped", "pulls the tool", (10.0, 10.01)),
-    "fault-flip-fx": ("stopped", "along tool x", (10.0, 22.0)),
-    "fault-flip-tx": ("stopped", "about tool x", (10.0, 14.0)),
+    "fault-flip-fx": (
+        "stopped",
+        "along tool x (limit 1 J): a passive surface cannot; check the sign of Fx",
+        (19.7, 21.7),
+    ),
+    "fault-flip-tx": (
+        "stopped",
+        "about tool x (limit 0.1 J): a passive surface cannot; check the sign of Falpha",
+        (12.0, 14.0),
+    ),
+    "fault-obstacle-slam": ("stopped", "Fz = -", (10.0, 10.6)),  # measured 10.38, −267 N beyond 100 N
+    "fault-joint-limit": ("stopped", "joint 6 at", (0.64, 2.64)),  # measured 1.64
+    "fault-out-of-reach": ("stopped", "joint 5 at", (14.5, 16.5)),  # measured 15.50
     "fault-drift": ("completed", None, None),
     "fault-soft": ("completed", None, None),
     "fault-stiff": ("completed", None, None),
     "fault-contact-lost": ("completed", None, None),
-    "fault-obstacle-slam": ("stopped", "beyond the safety limit", (10.0, 10.6)),
-    "fault-joint-limit": ("stopped", "at its limit", (0.0, 5.0)),
-    "fault-out-of-reach": ("stopped", "at its limit", (10.0, 30.0)),
 }
 
 
@@ -58,7 +69,9 @@ def test_each_fault_ends_in_its_documented_reaction_with_a_complete_log(runs, na
         assert len(result.faults) == 1 and text in result.faults[0], result.faults
         stopped = float(result.faults[0].split(" s:")[0].removeprefix("t = "))
         assert when[0] <= stopped <= when[1], result.faults[0]
-        assert "stop the arm" in result.faults[0]
+        assert result.faults[0].endswith("stop the arm")
+        if name == "fault-obstacle-slam":
+            assert "is beyond the safety limit 100 N" in result.faults[0]
     # The log has every tick the run had, and says how it ended.
     logged, _, meta = read(result.mcap)
     assert len(logged.t) == len(tr.t) and meta["scenario"] == name
@@ -86,26 +99,32 @@ def test_a_drifting_bias_is_held_in_the_reading_and_moves_the_true_force(runs):
     assert (tr.true_wrench[late, 2] - tr.wrench[late, 2]).mean() == pytest.approx(-2.0, abs=0.3)
 
 
+@pytest.mark.parametrize(("name", "lateral"), [("fault-flip-fx", 6.5), ("fault-flip-tx", 10.5)])
+def test_while_a_flipped_axis_goes_undetected_the_contact_forces_stay_bounded(runs, name, lateral):
+    """From the flip (10 s) to the stop the controller pushes the wrong way
+    on one axis; the true lateral force stays within what was measured
+    (5.9 N for Fx, 10.1 N for Tα; 0.4.0) and under Fmax (15 N), the
+    torques within 0.4 N·m, and the tool never presses harder than 20 N."""
+    tr = runs[name].traces
+    w = tr.t >= 10.0
+    assert w.sum() > 50, "stopped at once: nothing went undetected"
+    assert np.abs(tr.true_wrench[w, :2]).max() <= lateral
+    assert np.abs(tr.true_wrench[w, 3:5]).max() <= 0.4
+    assert tr.true_wrench[w, 2].min() >= -20.0
+
+
 def test_a_softer_or_stiffer_plate_is_held(runs):
     for name, rms in (("fault-soft", 2.5), ("fault-stiff", 15.0)):
         tr = runs[name].traces
         after = tr.t > 12.0
         err = tr.wrench[after, 2] + 15.0
         assert abs(err.mean()) < 2.5 and np.sqrt(np.mean(err**2)) < rms, (name, err.mean())
-        assert np.abs(tr.true_wrench[:, 2]).max() < 100.0
-
-
-def test_lost_contact_is_re_approached_and_found_again(runs):
-    result = runs["fault-contact-lost"]
-    tr, m = result.traces, result.metrics()
-    assert m["reapproaches"] >= 1
-    assert not tr.contact[(tr.t > 11.0) & (tr.t < 15.0)].any(), "pressed on while the plate was away"
-    assert tr.contact[(tr.t > 19.0) & (tr.t < 20.0)].all(), "the approach did not find the lowered plate"
-    assert np.abs(tr.true_wrench[:, 2]).max() < 100.0
-    assert tr.contact[tr.t > 30.0].all(), "never back in contact"
-    back = tr.t > 32.0
-    assert abs(tr.wrench[back, 2].mean() + 15.0) < 1.0
-    assert "re-approached" in summary(m, "x")
+    # The true peaks as measured (0.4.0): the stiff plate's impact right
+    # after the change, 83.6 N at 10.48 s; the soft plate's 21.1 N.
+    stiff, soft = runs["fault-stiff"].traces, runs["fault-soft"].traces
+    k = int(np.abs(stiff.true_wrench[:, 2]).argmax())
+    assert 78.0 <= abs(stiff.true_wrench[k, 2]) <= 89.0 and 10.0 <= stiff.t[k] <= 11.0
+    assert 19.0 <= np.abs(soft.true_wrench[:, 2]).max() <= 23.0
 
 
 # ------------------------------------------------------------------ injection

@@ -317,10 +317,21 @@ def test_on_the_circle_asmc_tracks_and_cac_yields_to_friction():
 
 
 def test_runs_are_deterministic_for_a_seed():
-    s = Scenario.load("circle", {"duration": 2.0, "sensor.noise": 0.2, "seed": 7})
-    a, b = run(s), run(s)
-    c = run(Scenario.load("circle", {"duration": 2.0, "sensor.noise": 0.2, "seed": 8}))
-    assert np.array_equal(a.traces.wrench, b.traces.wrench) and np.array_equal(a.traces.pose, b.traces.pose)
+    """A noisy obstacle run (the obstacle pushes from 4.2 s: the inequality
+    row switches on), twice with one seed: every trace and every metric
+    identical, bit for bit; another seed differs."""
+    import dataclasses
+
+    setting = {"duration": 6.0, "sensor.noise": 0.2, "seed": 7}
+    a, b = run(Scenario.load("obstacle-mid", setting)), run(Scenario.load("obstacle-mid", setting))
+    assert a.traces.active.any(), "the obstacle never engaged the inequality: the run tests too little"
+    for f in dataclasses.fields(a.traces):
+        x, y = getattr(a.traces, f.name), getattr(b.traces, f.name)
+        assert (x == y) if f.name == "faults" else np.array_equal(x, y), f.name
+    timing = {"wall_time", "real_time_factor"}  # the host's, not the run's
+    same = [{k: v for k, v in r.metrics().items() if k not in timing} for r in (a, b)]
+    assert json.dumps(same[0]) == json.dumps(same[1])
+    c = run(Scenario.load("obstacle-mid", setting | {"seed": 8}))
     assert not np.array_equal(a.traces.wrench, c.traces.wrench)
 
 
