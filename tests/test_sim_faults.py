@@ -127,6 +127,21 @@ def test_a_softer_or_stiffer_plate_is_held(runs):
     assert 19.0 <= np.abs(soft.true_wrench[:, 2]).max() <= 23.0
 
 
+def test_lost_contact_is_re_approached_and_found_again(runs):
+    result = runs["fault-contact-lost"]
+    tr, m = result.traces, result.metrics()
+    assert m["reapproaches"] >= 1
+    assert not tr.contact[(tr.t > 11.0) & (tr.t < 15.0)].any(), "pressed on while the plate was away"
+    assert tr.contact[(tr.t > 19.0) & (tr.t < 20.0)].all(), "the approach did not find the lowered plate"
+    # The true force's peak as measured (0.4.0): 23.4 N when the plate comes back at 29.9 s.
+    k = int(np.abs(tr.true_wrench[:, 2]).argmax())
+    assert 21.0 <= abs(tr.true_wrench[k, 2]) <= 26.0 and 29.0 <= tr.t[k] <= 31.0
+    assert tr.contact[tr.t > 30.0].all(), "never back in contact"
+    back = tr.t > 32.0
+    assert abs(tr.wrench[back, 2].mean() + 15.0) < 1.0
+    assert "re-approached" in summary(m, "x")
+
+
 # ------------------------------------------------------------------ injection
 
 

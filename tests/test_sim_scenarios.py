@@ -357,7 +357,11 @@ def test_a_recorded_run_reads_back_and_reports_the_same_metrics(tmp_path):
     assert meta["scenario"] == "dynamic" and json.loads(meta["scenario_json"])["duration"] == 36.0
     again = metrics(traces, limits)
     here = metrics(result.traces, result.limits)
-    assert set(here) - set(again) == {"true_fz_mean", "true_fz_error_rms"}  # ground truth is not logged
+    assert set(here) - set(again) == {
+        "true_fz_mean",
+        "true_fz_error_rms",
+        "true_max_abs_lateral",
+    }  # ground truth is not logged
     for key, value in again.items():
         assert here[key] == (value if isinstance(value, str) else pytest.approx(value, rel=1e-12, abs=1e-12)), key
 

@@ -52,7 +52,8 @@ use crate::{Chain, Controller, Kinematics};
     serde(deny_unknown_fields)
 )]
 pub struct AdmittanceConfig<const N: usize> {
-    /// Control period, s.
+    /// Control period, s, in [`MIN_PERIOD`](crate::tick::MIN_PERIOD),
+    /// [`MAX_PERIOD`](crate::tick::MAX_PERIOD).
     pub ts: f64,
     /// `Fz,ref`, N (< 0: pressing).
     pub fz_ref: f64,
@@ -126,9 +127,7 @@ impl<const N: usize> AdmittanceConfig<N> {
                 value,
             })
         };
-        if !(self.ts.is_finite() && self.ts > 0.0) {
-            return err("ts", "finite and > 0", self.ts);
-        }
+        crate::tick::check_period(self.ts)?;
         if !(self.fz_ref.is_finite() && self.fz_ref < 0.0) {
             return err("fz_ref", "finite and < 0 (pressing)", self.fz_ref);
         }

@@ -137,7 +137,7 @@ impl<const N: usize> VelocityCommand<N> {
     /// A command of period `ts` (s, > 0) within `limits`, starting at rest.
     pub fn new(limits: CommandLimits<N>, ts: f64) -> Result<Self, ConfigError> {
         limits.validate()?;
-        check(ts.is_finite() && ts > 0.0, "ts", "finite and > 0", ts)?;
+        crate::tick::check_period(ts)?;
         Ok(Self {
             limits,
             ts,

@@ -9,6 +9,25 @@ use crate::constraints::LEVEL1_ROWS;
 use crate::hierarchy::RowMask;
 use crate::kinematics::wrap_angle;
 
+/// The shortest control period a controller or a velocity command accepts,
+/// s (10 kHz: beyond any robot's command rate; a shorter period makes the
+/// rate estimates `σ̇ = Δσ / Ts` overflow).
+pub const MIN_PERIOD: f64 = 1e-4;
+/// The longest control period accepted, s (1 Hz: force control at a
+/// slower rate is not force control).
+pub const MAX_PERIOD: f64 = 1.0;
+
+/// `Ok` if `ts` is a period in [`MIN_PERIOD`], [`MAX_PERIOD`], else a
+/// [`ConfigError`] for the field `ts`.
+pub(crate) fn check_period(ts: f64) -> Result<(), crate::ConfigError> {
+    crate::error::check(
+        ts.is_finite() && (MIN_PERIOD..=MAX_PERIOD).contains(&ts),
+        "ts",
+        "a period in [1e-4, 1] s",
+        ts,
+    )
+}
+
 /// The reference of one tick (base frame, `[x y z α β γ]`, m and rad).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Reference {

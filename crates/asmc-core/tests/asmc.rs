@@ -275,6 +275,36 @@ fn a_singular_level_1_is_a_fault() {
     assert!(e.to_string().contains("stop the arm"));
 }
 
+/// A period outside 0.1 ms–1 s is refused by both controllers and the
+/// velocity command (fuzzing found a denormal `ts` accepted: σ̇ = Δσ / Ts
+/// overflowed and φ came back infinite in an accepted tick).
+#[test]
+fn a_period_outside_its_range_is_refused() {
+    use asmc_core::admittance::{Admittance, AdmittanceConfig};
+    use asmc_core::command::{CommandLimits, VelocityCommand};
+    use asmc_core::tick::{MAX_PERIOD, MIN_PERIOD};
+    for ts in [3.48e-311, 0.5 * MIN_PERIOD, 2.0 * MAX_PERIOD, f64::NAN] {
+        let mut c = Config::sawyer();
+        c.ts = ts;
+        let e = Asmc::new(common::sawyer(), c).unwrap_err();
+        assert_eq!(e.field, "ts", "{ts}");
+        let mut a = AdmittanceConfig::paper();
+        a.ts = ts;
+        assert_eq!(
+            Admittance::new(common::sawyer(), a).unwrap_err().field,
+            "ts"
+        );
+        let limits =
+            CommandLimits::from_chain(&common::sawyer(), nalgebra::SVector::repeat(50.0), None);
+        assert!(VelocityCommand::new(limits, ts).is_err());
+    }
+    for ts in [MIN_PERIOD, 0.001, 0.02, MAX_PERIOD] {
+        let mut c = Config::sawyer();
+        c.ts = ts;
+        assert!(Asmc::new(common::sawyer(), c).is_ok(), "{ts}");
+    }
+}
+
 #[test]
 fn config_errors_name_the_field() {
     let mut c = Config::sawyer();

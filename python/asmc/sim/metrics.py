@@ -3,6 +3,7 @@ the same whether they come from a run in memory or from its MCAP log."""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -41,6 +42,17 @@ class Traces:
     phi: np.ndarray | None = None
     #: Whether the controller was in contact (not approaching) at the tick.
     contact: np.ndarray | None = None
+
+    def first(self, n: int) -> Traces:
+        """The first `n` ticks (a fault ends a run early; a shorter run of
+        the same scenario is a prefix of a longer one)."""
+        return Traces(
+            **{
+                f.name: (v if f.name == "faults" or v is None else v[:n])
+                for f in dataclasses.fields(self)
+                for v in (getattr(self, f.name),)
+            }
+        )
 
     @classmethod
     def empty(cls) -> Traces:
@@ -123,7 +135,13 @@ def _truth(tr: Traces, keep: np.ndarray, limits: Limits) -> dict[str, float]:
     if tr.true_wrench is None:
         return {}
     err = tr.true_wrench[keep, 2] - limits.fz_ref
-    return {"true_fz_mean": float(tr.true_wrench[keep, 2].mean()), "true_fz_error_rms": float(np.sqrt(np.mean(err**2)))}
+    return {
+        "true_fz_mean": float(tr.true_wrench[keep, 2].mean()),
+        "true_fz_error_rms": float(np.sqrt(np.mean(err**2))),
+        # The contact's lateral force itself, beside the reading's
+        # `max_abs_lateral` (the reading lags it by the sensor's low-pass).
+        "true_max_abs_lateral": float(np.abs(tr.true_wrench[:, :2]).max()),
+    }
 
 
 def summary(m: dict[str, Any], title: str = "") -> str:

@@ -8,7 +8,6 @@ same log, whatever the machine's speed (log time is simulation time).
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import time
 from collections.abc import Callable
@@ -215,24 +214,13 @@ def run(
         if rec:
             rec.close()
         scene.close()
-    tr = _truncate(tr, done)
+    tr = tr.first(done)
     result = Result(s, tr, limits, wall, mcap=mcap_path, friction=scene.contact_friction())
     if mcap_path is not None:
         result.metrics_path = mcap_path.with_suffix(".json")
         result.metrics_path.write_text(json.dumps(result.metrics(), indent=2) + "\n")
         write_layout(mcap_path.with_suffix(".layout.json"))
     return result
-
-
-def _truncate(tr: Traces, n: int) -> Traces:
-    """The first `n` ticks (a fault ends a run early)."""
-    return Traces(
-        **{
-            f.name: (v if f.name == "faults" or v is None else v[:n])
-            for f in dataclasses.fields(tr)
-            for v in (getattr(tr, f.name),)
-        }
-    )
 
 
 def _metadata(s: Scenario, cfg: asmc.AsmcConfig | asmc.AdmittanceConfig, limits: Limits) -> dict[str, str]:

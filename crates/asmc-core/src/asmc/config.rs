@@ -87,7 +87,8 @@ pub struct Approach {
     serde(deny_unknown_fields)
 )]
 pub struct Config<const N: usize> {
-    /// Control period `Ts`, s.
+    /// Control period `Ts`, s, in [`MIN_PERIOD`](crate::tick::MIN_PERIOD),
+    /// [`MAX_PERIOD`](crate::tick::MAX_PERIOD).
     pub ts: f64,
     /// Level-1 targets and rate constants `K` (rows z, α, β, x, y).
     pub targets: ContactTargets,
@@ -265,7 +266,7 @@ impl<const N: usize> Config<N> {
 
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        positive("ts", self.ts)?;
+        crate::tick::check_period(self.ts)?;
         let t = &self.targets;
         check(
             t.fz_ref.is_finite() && t.fz_ref < 0.0,
