@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from obstacles import obstacle_scenarios
 
 from asmc.sim import ForceTorqueSensor, Scenario, Scene, SceneConfig, run
 from asmc.sim.arms import DEFAULT_MAX_ACCELERATION
@@ -238,43 +239,32 @@ def test_with_the_reaching_floor_the_lateral_force_keeps_its_bound_where_the_pap
     """The shortened obstacle scenarios (two to three laps past a static
     obstacle; `dynamic` until obstacle 0 has slid in, stayed and left),
     with the ideal loop and with the Sawyer's: with the reaching floor (15)
-    (the `sawyer` preset's) the inequality holds |Fx|, |Fy| within Fmax
-    plus the chattering band (20) at the floored gain, Ts · 1.5 · ḋ · Ks ≈
-    0.02 · 1.5 · 0.05 m/s · 2 kN/m = 3 N; with the paper's law from
-    W̄ = 0.069 the obstacle pushes it well past."""
+    (the `sawyer` preset's) the inequality holds |Fx|, |Fy| within Fmax +
+    0.5 N (docs/lateral-force-bound.md, "The band"); with the paper's law
+    from W̄ = 0.069 the obstacle pushes it well past."""
     setting = {"duration": duration} | (as_keys(IDEAL) if loop == "ideal" else {})
     paper = run(Scenario.load(name, setting | {"config.reaching_floor": "none"})).metrics()
     floor = run(Scenario.load(name, setting)).metrics()
     assert floor["faults"] == [] and floor["active_phases"]["x"] + floor["active_phases"]["y"] >= 2, floor
     worst = max(floor["max_abs_fx"], floor["max_abs_fy"])
     assert worst > 15.0, "the obstacle never pushed: the test tests nothing"
-    assert worst <= 20.0 + 3.0, floor
+    assert worst <= 20.0 + 0.5 and floor["true_max_abs_lateral"] <= 20.0 + 1.0, floor
     assert max(paper["max_abs_fx"], paper["max_abs_fy"]) > 25.0, paper
     assert floor["tracking_rms"] < 0.008 and floor["fz_error_rms"] < 3.0, floor
 
 
-def obstacle_scenarios() -> list[str]:
-    """Every shipped ASMC scenario with an obstacle (the fault scenarios
-    are tested for their own reaction, tests/test_sim_faults.py)."""
-    from asmc.sim.scenario import names
-
-    return [
-        n for n in names() if (s := Scenario.load(n)).obstacle and s.controller == "asmc" and not n.startswith("fault-")
-    ]
-
-
-@pytest.mark.parametrize("loop", ["ideal", "sawyer"])
 @pytest.mark.parametrize("name", obstacle_scenarios())
-def test_every_obstacle_scenario_keeps_the_bound_as_shipped(name, loop):
-    """Each shipped obstacle scenario as shipped (the Sawyer's loop, the
-    reaching floor), shortened to its first minute (the obstacle pushes
-    within it: the inequality row switches on and the force reaches the
-    limit): |Fx|, |Fy| within Fmax plus the band (20), 3 N; and so with
-    the ideal loop. The full-length runs are in docs/lateral-force-bound.md."""
-    setting = {"duration": min(Scenario.load(name).duration, 60.0)} | (as_keys(IDEAL) if loop == "ideal" else {})
+def test_every_obstacle_scenario_keeps_the_bound_with_the_ideal_loop(name):
+    """Each shipped obstacle scenario with the ideal loop, shortened to its
+    first minute (the obstacle pushes within it: the inequality row switches
+    on and the force reaches the limit): |Fx|, |Fy| within Fmax + 0.5 N. As
+    shipped (the Sawyer's loop) each runs at full length in
+    tests/test_full_length.py."""
+    setting = {"duration": min(Scenario.load(name).duration, 60.0)} | as_keys(IDEAL)
     m = run(Scenario.load(name, setting)).metrics()
     assert m["faults"] == [] and m["active_phases"]["x"] + m["active_phases"]["y"] >= 1, m
-    assert 15.0 < m["max_abs_lateral"] <= 20.0 + 3.0, m
+    assert 15.0 < m["max_abs_lateral"] <= 20.0 + 0.5, m
+    assert m["true_max_abs_lateral"] <= 20.0 + 1.0, m
 
 
 def test_the_velocity_command_integrates_the_acceleration_or_adds_it_to_the_state_read():

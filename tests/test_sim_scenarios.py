@@ -297,6 +297,8 @@ def test_from_three_initial_gains_the_adaptive_gain_converges_to_one_value():
     mean = float(np.mean(settled))
     assert (max(settled) - min(settled)) / mean < 0.05, each
     assert settled[0] > 0.069 * 1.5 and settled[2] < 0.225, each
+    # The results page's verdict: one value, higher than the paper's 0.138.
+    assert mean > 0.138, each
 
 
 def test_on_the_circle_asmc_tracks_and_cac_yields_to_friction():

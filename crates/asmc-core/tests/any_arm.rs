@@ -82,7 +82,7 @@ fn the_ur5e_yields_to_a_wall_in_the_path() {
         .map(|w| w[0].abs().max(w[1].abs()))
         .fold(0.0, f64::max);
     assert!(
-        worst < 20.0 + 5.0,
+        worst < 20.0 + 0.5, // measured 0.4.0: 20.18 N
         "|Fx|, |Fy| up to {worst} N against the wall"
     );
     assert!(worst > 10.0, "the wall was never met ({worst} N)");

@@ -34,9 +34,11 @@ LAWS = {"shipped": {}, "paper": {"config.reaching_floor": "none"}}
 #: §6.5: when the plate is lifted off the table in `dynamic` (s): 80–85 s
 #: it rises, 165–170 s it is put back.
 LIFTED, ON_TABLE = ((85.0, 165.0),), ((0.0, 80.0), (170.0, 250.0))
-#: The chattering band (20) of the lateral rows at the floored gain, N
-#: (docs/lateral-force-bound.md): Ts · 1.5 · ḋ · Ks ≈ 3 N.
-BAND = 3.0
+#: How far past Fmax the loop alone may carry the lateral force, N: the tool
+#: coming in for a tick and the loop's delay, k ḋ (Ts + L) ≈ 2000 · 0.05 ·
+#: 0.033 (docs/lateral-force-bound.md, "The band"; measured as shipped:
+#: 0.25 N).
+BAND = 3.3
 #: How the page names the laws.
 _LAW = {"paper": "paper's law", "shipped": "shipped"}
 

@@ -1,0 +1,187 @@
+"""The shipped paper and obstacle scenarios at full length, in one pool of
+two processes, for two kinds of evidence:
+
+- **The lateral force bound at the bound**: every shipped ASMC obstacle
+  scenario as shipped (the Sawyer's loop, the reaching floor): the
+  controller's reading of |Fx|, |Fy| within Fmax + 0.5 N and the true
+  contact force within Fmax + 1 N (docs/lateral-force-bound.md, "The band":
+  the derivation, and what was measured). A known-worse loop (the command
+  built from a 10 ms-old state) breaks it, so the assertion can fail.
+- **Each verdict of the results page** (docs/results.md), from the same
+  claim definitions that write the page (`asmc.sim.claims`), in the
+  direction the page states, the "not reproduced" ones as not reproduced.
+  §6.3's ensemble of 2400 s runs is tested in tests/test_sim_scenarios.py.
+
+Scenarios that differ only in their duration (or their name, description
+and paper section) are one run, the longest: the others are its first
+seconds, their metrics taken from its prefix (a run is deterministic,
+tests/test_sim_scenarios.py)."""
+
+from __future__ import annotations
+
+import json
+from concurrent.futures import ProcessPoolExecutor
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import pytest
+from obstacles import obstacle_scenarios
+
+from asmc.sim import Scenario, claims, measures, run
+from asmc.sim.figures import Run
+from asmc.sim.metrics import metrics
+from asmc.sim.reproduce import paper_law_scenarios
+from asmc.sim.results import Results
+
+#: The reading may pass Fmax by this much (N); measured 0.4.0: +0.25 N
+#: (`obstacle-mid` for 2400 s, at 2394.7 s).
+READING_BAND = 0.5
+#: The true contact force may pass Fmax by this much (N); measured 0.4.0:
+#: +0.45 N (`obstacle-mid-panda`; `obstacle-mid` at 2394.7 s).
+TRUE_BAND = 1.0
+#: The claims judged here, by section (§6.3: tests/test_sim_scenarios.py).
+SECTIONS = ("6.2", "6.4", "6.5", "7.2", "7.3", "7.4")
+#: Runs whose traces the judges read; longer ones keep their metrics only.
+TRACES_UP_TO = 300.0
+
+
+def _key(s: Scenario) -> str:
+    """What a run depends on, but for its length."""
+    d = s.to_dict()
+    for k in ("duration", "description", "paper"):
+        d.pop(k, None)
+    return json.dumps(d, sort_keys=True, default=str)
+
+
+def jobs() -> dict[tuple[str, str], list[str]]:
+    """(scenario, law) → the scenarios whose metrics come from its run:
+    every obstacle scenario as shipped, grouped by prefix, and every run the
+    judged claims read, with each law the reproduction runs it with."""
+    wanted = {(n, "shipped") for n in obstacle_scenarios()}
+    for c in claims.CLAIMS:
+        if c.section in SECTIONS:
+            wanted |= {(n, "shipped") for n in c.runs}
+            wanted |= {(n, "paper") for n in c.runs if n in paper_law_scenarios()}
+    groups: dict[tuple[str, str], list[str]] = {}
+    for n, law in sorted(wanted):
+        groups.setdefault((_key(Scenario.load(n, claims.LAWS[law])), law), []).append(n)
+    return {(max(ns, key=lambda n: Scenario.load(n).duration), law): ns for (_, law), ns in groups.items()}
+
+
+def _run(name: str, law: str, members: list[str]) -> dict[str, tuple[dict[str, Any], Run | None]]:
+    """Each member's metrics, and its traces where the judges need them."""
+    s = Scenario.load(name, claims.LAWS[law])
+    result = run(s)
+    meta = {"scenario": name, "controller": s.controller, "scenario_json": json.dumps(s.to_dict())}
+    out = {}
+    for n in members:
+        d = Scenario.load(n).duration
+        tr = result.traces.first(round(d / s.resolve().ts))
+        keep = Run(tr, result.limits, n, meta | {"scenario": n}) if d <= TRACES_UP_TO else None
+        out[n] = (metrics(tr, result.limits), keep)
+    return out
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[tuple[str, str], tuple[dict[str, Any], Run | None]]:
+    j = jobs()
+    with ProcessPoolExecutor(max_workers=2, mp_context=get_context("spawn")) as pool:
+        parts = pool.map(_run, [n for n, _ in j], [law for _, law in j], list(j.values()))
+        return {(n, law): v for (_, law), part in zip(j, parts, strict=True) for n, v in part.items()}
+
+
+@pytest.fixture(scope="module")
+def results(runs, tmp_path_factory) -> Results:
+    """The runs as the claims read them (the reproduction reads the same
+    from the runs' logs)."""
+    res = Results(tmp_path_factory.mktemp("results"))
+    for (n, law), (m, r) in runs.items():
+        res.metrics[(n, law)] = m
+        if r is not None:
+            res.logs[(n, law)] = Path(f"{n}.{law}")
+            res._loaded[res.logs[(n, law)]] = r
+    return res
+
+
+# ------------------------------------------------------------------ the bound
+
+
+def test_the_runs_cover_every_obstacle_scenario():
+    covered = {n for (_, law), ns in jobs().items() if law == "shipped" for n in ns}
+    assert set(obstacle_scenarios()) <= covered
+    assert len(jobs()) < sum(len(ns) for ns in jobs().values())  # asg is obstacle-mid's run
+
+
+@pytest.mark.parametrize("name", obstacle_scenarios())
+def test_every_obstacle_scenario_keeps_the_bound_at_full_length(runs, name):
+    m = runs[(name, "shipped")][0]
+    fmax = min(m["fx_max"], m["fy_max"])
+    assert m["faults"] == [] and m["duration"] == pytest.approx(Scenario.load(name).duration), m["faults"]
+    assert m["active_phases"]["x"] + m["active_phases"]["y"] >= 1, "no inequality row switched on"
+    assert m["max_abs_lateral"] > fmax - 2.0, "the obstacle never pushed: the test tests nothing"
+    assert m["max_abs_lateral"] <= fmax + READING_BAND, m["max_abs_lateral"]
+    assert m["true_max_abs_lateral"] <= fmax + TRUE_BAND, m["true_max_abs_lateral"]
+
+
+def test_a_command_from_a_stale_state_breaks_the_bound():
+    """The loop that builds the velocity command from the joint state read
+    (10 ms old on the Sawyer) instead of integrating q̈c: known worse
+    (docs/lateral-force-bound.md); the assertion above catches it."""
+    m = run(Scenario.load("dynamic", {"loop.velocity_command": "from-state"})).metrics()
+    assert m["max_abs_lateral"] > 20.0 + READING_BAND, m["max_abs_lateral"]
+
+
+# ------------------------------------------------------------------ the verdicts
+
+#: Each section's verdict as docs/results.md states it (its start).
+VERDICTS = {
+    "6.2": "holds with the paper's law",
+    "6.4": "holds",
+    "6.5": "as shipped: holds; paper's law: does not hold",
+    "7.2": "holds",
+    "7.3": "does not hold (CAC not slower)",
+}
+
+
+@pytest.mark.parametrize("section", sorted(VERDICTS))
+def test_each_verdict_of_the_results_page(results, section):
+    (c,) = [c for c in claims.CLAIMS if c.section == section]
+    ours, verdict = c.judge(results)
+    assert verdict.startswith(VERDICTS[section]), (verdict, ours)
+
+
+def test_the_verdicts_directions_in_numbers(results):
+    """The same verdicts from the numbers themselves, so a change of a
+    judge's wording cannot hide a change of direction."""
+    m = results.m
+    # §6.2: A's settled gain above B's with the paper's law.
+    a, b = m("obstacle-mid", "paper"), m("obstacle-three-quarters", "paper")
+    assert a["settled_weights"]["y"] > b["settled_weights"]["x"]
+    # §6.4: ASG below FSG in |β| RMS and in path width (paper's law).
+    fsg, asg = results.run("fsg", "paper").traces, results.run("asg", "paper").traces
+    assert measures.pitch_rms(asg) < measures.pitch_rms(fsg)
+    assert measures.path_width(asg) < measures.path_width(fsg)
+    # §6.5: max σin ≤ 0 as shipped, well beyond the band with the paper's law;
+    # u⁺z lifted within 10 % of on the table.
+    assert max(m("dynamic")["max_sigma_inequality"].values()) <= 0.0
+    assert max(m("dynamic", "paper")["max_sigma_inequality"].values()) > claims.BAND
+    dyn = results.run("dynamic").traces
+    lifted = measures.mean_gain_between(dyn, "z", claims.LIFTED)
+    table = measures.mean_gain_between(dyn, "z", claims.ON_TABLE)
+    assert abs(lifted / table - 1.0) <= 0.1
+    # §7.2: the CAC's tracking more than twice the ASMC's error.
+    assert m("compare-cac")["tracking_rms"] > 2 * m("compare-asmc")["tracking_rms"]
+
+
+def test_the_jacobian_error_claim_is_not_reproduced(results):
+    """§7.4, "not reproduced": the CAC at 5 % Jacobian error is stable
+    (no stop, force error within 2× its own at 0 %), and so is the ASMC at
+    15 %. A change that makes the CAC unstable at 5 % fails here."""
+    m = results.m
+    assert measures.stable(m("jacobian-error-cac-5"), m("jacobian-error-cac-0"))
+    assert measures.stable(m("jacobian-error-asmc-15"), m("jacobian-error-asmc-0"))
+    # The tracking error grows with the Jacobian error for both (the page's
+    # "distorts the path").
+    assert m("jacobian-error-cac-5")["tracking_rms"] > 3 * m("jacobian-error-cac-0")["tracking_rms"]
+    assert m("jacobian-error-asmc-15")["tracking_rms"] > 3 * m("jacobian-error-asmc-0")["tracking_rms"]
