@@ -185,3 +185,40 @@ def test_the_jacobian_error_claim_is_not_reproduced(results):
     # "distorts the path").
     assert m("jacobian-error-cac-5")["tracking_rms"] > 3 * m("jacobian-error-cac-0")["tracking_rms"]
     assert m("jacobian-error-asmc-15")["tracking_rms"] > 3 * m("jacobian-error-asmc-0")["tracking_rms"]
+
+
+# ------------------------------------------------------------------ safety
+
+
+def test_no_check_trips_on_a_full_length_run_with_either_law(runs):
+    tripped = {k: m["faults"] for k, (m, _) in runs.items() if m["faults"]}
+    assert tripped == {}
+
+
+def test_the_contact_work_sums_stay_far_below_their_limits(runs):
+    """docs/safety.md's figures (0.4.0): the safety monitor's one-sided work
+    sums (`Diagnostics.active_work`) reach 0.100 J along tool x, y as
+    shipped (`dynamic`), 0.015 J about x, y (the plate tilted in 1 s), and
+    0.42 J with the paper's law (`compare-asmc`), against limits of 1 J
+    and 0.1 J."""
+
+    def largest(law: str, axes: tuple[str, ...]) -> float:
+        return max(m["max_active_work"][a] for (_, lw), (m, _) in runs.items() if lw == law for a in axes)
+
+    assert 0.08 <= largest("shipped", ("x", "y")) <= 0.12
+    assert 0.012 <= largest("shipped", ("alpha", "beta")) <= 0.018
+    assert 0.35 <= largest("paper", ("x", "y")) <= 0.5
+
+
+@pytest.mark.parametrize("name", ["obstacle-mid", "dynamic", "fast-tilt-asmc", "compare-cac"])
+@pytest.mark.parametrize(
+    "setting",
+    [{"scene.servo_bandwidth": 0.5, "sensor.noise": 0.05}, {"loop.command_latency": 0.02}],
+    ids=["slow-servos-noise", "latency-20ms"],
+)
+def test_no_check_trips_with_slow_servos_and_noise_or_20_ms_latency(name, setting):
+    """docs/safety.md: no check trips with servo bandwidth 0.5 and 0.05 N of
+    sensor noise, or with 20 ms of command latency; the first minute of an
+    obstacle run, the dynamic run, a fast tilt and the CAC."""
+    m = run(Scenario.load(name, setting | {"duration": 60.0})).metrics()
+    assert m["faults"] == []

@@ -242,6 +242,13 @@ class Diagnostics:
         """Measured pose p = [x y z α β γ], m and rad, shape (6,), base frame."""
 
     @property
+    def active_work(self) -> _Array:
+        """The safety monitor's one-sided sums of the contact's work on the
+        tool after this tick, J, shape (4,): along tool x, y and about tool
+        x, y (``safety.max_active_work``, ``safety.max_active_work_torque``
+        stop the arm past their limits)."""
+
+    @property
     def pose_error(self) -> _Array:
         """Pose error fed to level 2, pref − p with the angles wrapped and the
         error bounded (``tracking.max_position_error``,

@@ -309,6 +309,7 @@ impl<const N: usize> Admittance<N> {
                 contributions: [l1.contribution, SVector::zeros(), l3.contribution],
                 pose: p,
                 pose_error: wrap_pose_difference(&p_ref, &p),
+                active_work: self.monitor.work(),
             },
         })
     }

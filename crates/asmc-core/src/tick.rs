@@ -160,6 +160,11 @@ pub struct Diagnostics<const N: usize> {
     pub pose: Vector6<f64>,
     /// Pose error fed to level 2 (wrapped, bounded), m and rad.
     pub pose_error: Vector6<f64>,
+    /// The safety monitor's one-sided sums of the contact's work on the
+    /// tool after this tick, J: along tool x, y and about tool x, y
+    /// ([`Safety::max_active_work`](crate::safety::Safety::max_active_work)
+    /// stops the arm past its limit; a passive surface keeps them small).
+    pub active_work: [f64; 4],
 }
 
 /// One tick's result.

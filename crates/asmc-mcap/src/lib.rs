@@ -22,7 +22,7 @@
 //! | `/asmc/sigma` | `asmc.Constraints` (JSON) | σ of the rows z, alpha, beta, x, y |
 //! | `/asmc/phi` | `asmc.Constraints` (JSON) | φ of the same rows |
 //! | `/asmc/gains` | `asmc.Gains` (JSON) | `weights` W̄ and `effective` W̄u⁺ per row, `band_per_stiffness` |
-//! | `/asmc/status` | `asmc.Status` (JSON) | `phase`, `active` rows, `rank_level1`, `residuals` of each level and their norms |
+//! | `/asmc/status` | `asmc.Status` (JSON) | `phase`, `active` rows, `rank_level1`, `residuals` of each level and their norms, the safety monitor's `active_work` sums (J; `x`, `y`, `alpha`, `beta`) |
 //! | `/log` | `foxglove.Log` | events and faults |
 //! | `/tf` | `foxglove.FrameTransforms` | with [`Recorder::record_transforms`]: base → each joint's frame (named after the joint) → … → tool frame |
 //! | `/scene` | `foxglove.SceneUpdate` | with [`Recorder::record_scene`]: boxes (plate, obstacles) in the base frame |
@@ -128,6 +128,8 @@ pub struct Recorder<W: Write + Seek> {
 
 const ROWS: [&str; 5] = ["z", "alpha", "beta", "x", "y"];
 const WRENCH: [&str; 6] = ["fx", "fy", "fz", "tx", "ty", "tz"];
+/// The safety monitor's contact work sums (`Diagnostics::active_work`).
+const WORK: [&str; 4] = ["x", "y", "alpha", "beta"];
 
 fn json_schema(props: &[(&str, Value)]) -> Vec<u8> {
     let properties: serde_json::Map<String, Value> = props
@@ -335,6 +337,7 @@ impl<W: Write + Seek> Recorder<W> {
                 "residuals",
                 json!({"type": "object", "properties": {"level1": numbers(), "level2": numbers(), "level3": numbers()}}),
             ),
+            ("active_work", json!({"type": "object"})),
         ]);
         let channels = Channels {
             joint_states: channel(&mut writer, "/joint_states", "asmc.JointState", joint)?,
@@ -535,7 +538,9 @@ impl<W: Write + Seek> Recorder<W> {
         array(&mut m, d.residual_level2.as_slice());
         m.push_str(",\"level3\":");
         array(&mut m, d.residual_level3.as_slice());
-        m.push_str("}}");
+        m.push_str("},\"active_work\":");
+        named(&mut m, &WORK, &d.active_work);
+        m.push('}');
         self.write_str(status, t, &m)?;
         self.maybe_flush(t)
     }

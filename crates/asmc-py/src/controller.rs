@@ -194,6 +194,14 @@ impl Diagnostics {
     fn pose<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         diagnostics!(self, d => vector_out(py, &d.pose))
     }
+    /// The safety monitor's one-sided sums of the contact's work on the
+    /// tool after this tick, J, shape (4,): along tool x, y and about tool
+    /// x, y (``safety.max_active_work``, ``safety.max_active_work_torque``
+    /// stop the arm past their limits).
+    #[getter]
+    fn active_work<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        diagnostics!(self, d => PyArray1::from_slice(py, &d.active_work))
+    }
     /// Pose error fed to level 2, pref − p with the angles wrapped and the
     /// error bounded (``tracking.max_position_error``,
     /// ``tracking.max_angle_error``), m and rad, shape (6,).

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from asmc.sim.metrics import ROWS, Limits, Traces
+from asmc.sim.metrics import ROWS, WORK, Limits, Traces
 
 #: What every tick of a run log has; φ and the joint commands are read too
 #: where the log has them.
@@ -75,6 +75,11 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
         sigma=np.array([[m[r] for r in ROWS] for m in rows["/asmc/sigma"][:n]]),
         active=np.array([[m["active"][r] for r in ROWS] for m in rows["/asmc/status"][:n]], dtype=bool),
         contact=np.array([m["phase"] == "contact" for m in rows["/asmc/status"][:n]], dtype=bool),
+        work=(
+            np.array([[m["active_work"][k] for k in WORK] for m in rows["/asmc/status"][:n]])
+            if all("active_work" in m for m in rows["/asmc/status"][:n])
+            else None  # a log from before 0.4.0
+        ),
         faults=faults,
         phi=np.array([[m[r] for r in ROWS] for m in rows["/asmc/phi"][:n]]) if len(rows["/asmc/phi"]) >= n else None,
         command=(

@@ -13,6 +13,8 @@ from asmc.sim.controllers import sliding_mode
 
 #: Rows of level 1, in the library's order.
 ROWS = ("z", "alpha", "beta", "x", "y")
+#: The safety monitor's contact work sums: along tool x, y, about tool x, y.
+WORK = ("x", "y", "alpha", "beta")
 
 
 @dataclass
@@ -42,6 +44,9 @@ class Traces:
     phi: np.ndarray | None = None
     #: Whether the controller was in contact (not approaching) at the tick.
     contact: np.ndarray | None = None
+    #: The safety monitor's contact work sums after the tick, J, as
+    #: :data:`WORK` (``Diagnostics.active_work``).
+    work: np.ndarray | None = None
 
     def first(self, n: int) -> Traces:
         """The first `n` ticks (a fault ends a run early; a shorter run of
@@ -95,31 +100,35 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
         keep = np.ones(n, dtype=bool)
     fz_err = tr.wrench[keep, 2] - limits.fz_ref
     xy = np.linalg.norm(tr.reference[keep, :2] - tr.pose[keep, :2], axis=1)
-    return {
-        "ticks": n,
-        "duration": round(float(tr.t[-1] + (tr.t[1] - tr.t[0] if n > 1 else 0.0)), 9),
-        "fz_mean": float(tr.wrench[keep, 2].mean()),
-        "fz_error_rms": float(np.sqrt(np.mean(fz_err**2))),
-        "fz_error_peak": float(np.abs(fz_err).max()),
-        "max_abs_fx": float(np.abs(tr.wrench[:, 0]).max()),
-        "max_abs_fy": float(np.abs(tr.wrench[:, 1]).max()),
-        "max_abs_lateral": float(np.abs(tr.wrench[:, :2]).max()),
-        "fx_max": limits.fx_max,
-        "fy_max": limits.fy_max,
-        "tracking_rms": float(np.sqrt(np.mean(xy**2))),
-        "tracking_peak": float(xy.max()),
-        "final_weights": dict(zip(ROWS, tr.weights[-1].tolist(), strict=True)),
-        "final_gains": dict(zip(ROWS, tr.gains[-1].tolist(), strict=True)),
-        # The weights' mean over the second half: where an adaptive gain
-        # settles (one tick's value moves with the sliding mode's chatter).
-        "settled_weights": dict(zip(ROWS, tr.weights[n // 2 :].mean(axis=0).tolist(), strict=True)),
-        "max_sigma_inequality": {r: float(tr.sigma[:, i].max()) for i, r in enumerate(ROWS) if i >= 3},
-        "active_fraction": {r: float(tr.active[:, i].mean()) for i, r in enumerate(ROWS) if i >= 3},
-        "active_phases": {r: phases(tr.active[:, i]) for i, r in enumerate(ROWS) if i >= 3},
-        "faults": list(tr.faults),
-        "status": "stopped" if tr.faults else "completed",
-        "reapproaches": _reapproaches(tr.contact),
-    } | _truth(tr, keep, limits)
+    return (
+        {
+            "ticks": n,
+            "duration": round(float(tr.t[-1] + (tr.t[1] - tr.t[0] if n > 1 else 0.0)), 9),
+            "fz_mean": float(tr.wrench[keep, 2].mean()),
+            "fz_error_rms": float(np.sqrt(np.mean(fz_err**2))),
+            "fz_error_peak": float(np.abs(fz_err).max()),
+            "max_abs_fx": float(np.abs(tr.wrench[:, 0]).max()),
+            "max_abs_fy": float(np.abs(tr.wrench[:, 1]).max()),
+            "max_abs_lateral": float(np.abs(tr.wrench[:, :2]).max()),
+            "fx_max": limits.fx_max,
+            "fy_max": limits.fy_max,
+            "tracking_rms": float(np.sqrt(np.mean(xy**2))),
+            "tracking_peak": float(xy.max()),
+            "final_weights": dict(zip(ROWS, tr.weights[-1].tolist(), strict=True)),
+            "final_gains": dict(zip(ROWS, tr.gains[-1].tolist(), strict=True)),
+            # The weights' mean over the second half: where an adaptive gain
+            # settles (one tick's value moves with the sliding mode's chatter).
+            "settled_weights": dict(zip(ROWS, tr.weights[n // 2 :].mean(axis=0).tolist(), strict=True)),
+            "max_sigma_inequality": {r: float(tr.sigma[:, i].max()) for i, r in enumerate(ROWS) if i >= 3},
+            "active_fraction": {r: float(tr.active[:, i].mean()) for i, r in enumerate(ROWS) if i >= 3},
+            "active_phases": {r: phases(tr.active[:, i]) for i, r in enumerate(ROWS) if i >= 3},
+            "faults": list(tr.faults),
+            "status": "stopped" if tr.faults else "completed",
+            "reapproaches": _reapproaches(tr.contact),
+        }
+        | _truth(tr, keep, limits)
+        | _work(tr)
+    )
 
 
 def _reapproaches(contact: np.ndarray | None) -> int:
@@ -128,6 +137,15 @@ def _reapproaches(contact: np.ndarray | None) -> int:
         return 0
     c = np.asarray(contact, dtype=bool)
     return int(np.count_nonzero(c[:-1] & ~c[1:]))
+
+
+def _work(tr: Traces) -> dict[str, dict[str, float]]:
+    """The largest contact work sums of the safety monitor (J), when the
+    run kept them: what `safety.max_active_work` (x, y) and
+    `safety.max_active_work_torque` (alpha, beta) are compared with."""
+    if tr.work is None:
+        return {}
+    return {"max_active_work": dict(zip(WORK, tr.work.max(axis=0).tolist(), strict=True))}
 
 
 def _truth(tr: Traces, keep: np.ndarray, limits: Limits) -> dict[str, float]:

@@ -22,7 +22,7 @@ import asmc
 from asmc.sim.faults import Sensor as FaultySensor
 from asmc.sim.layout import write as write_layout
 from asmc.sim.loop import Loop
-from asmc.sim.metrics import ROWS, Limits, Traces, metrics
+from asmc.sim.metrics import ROWS, WORK, Limits, Traces, metrics
 from asmc.sim.scenario import Resolved, Scenario
 from asmc.sim.scene import Scene
 from asmc.sim.sensor import ForceTorqueSensor
@@ -143,6 +143,7 @@ def run(
         command=(commands := np.zeros((ticks, scene.dof))),
         true_wrench=(truth := np.zeros((ticks, 6))),
         contact=(contact := np.zeros(ticks, dtype=bool)),
+        work=(work := np.zeros((ticks, len(WORK)))),
     )
     faulty = FaultySensor(list(parts.faults))
     if ticks:
@@ -164,9 +165,9 @@ def run(
             if tick % CHUNK_TICKS == 0:
                 rows = timeline.controls(t, min(CHUNK_TICKS, ticks - tick) * steps)
                 normal, tilt = timeline.stiffness(t + ts * np.arange(CHUNK_TICKS))
-            if timeline.varies_stiffness and (k := (normal[tick % CHUNK_TICKS], tilt[tick % CHUNK_TICKS])) != springs:
-                scene.set_plate_stiffness(*k)
-                springs = k
+            if timeline.varies_stiffness and (now := (normal[tick % CHUNK_TICKS], tilt[tick % CHUNK_TICKS])) != springs:
+                scene.set_plate_stiffness(*now)
+                springs = now
             q, qd = loop.state()
             p_ref = reference(t)
             if faulty:
@@ -196,6 +197,7 @@ def run(
             tr.active[tick] = diag.active
             commands[tick] = command
             contact[tick] = diag.phase == "contact"
+            work[tick] = diag.active_work
             done = tick + 1
             k = (tick % CHUNK_TICKS) * steps
             w = loop.advance(command, rows[k : k + steps], sd, sensor, raw)

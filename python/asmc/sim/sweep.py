@@ -567,10 +567,11 @@ def _metric_columns() -> dict[str, None]:
     """Every metric a run reports, flattened, from a run of two ticks."""
     global _COLUMNS
     if _COLUMNS is None:
-        from asmc.sim.metrics import ROWS, Limits, Traces, metrics
+        from asmc.sim.metrics import ROWS, WORK, Limits, Traces, metrics
 
         z6, z5 = np.zeros((2, 6)), np.zeros((2, len(ROWS)))
-        tr = Traces(np.array([0.0, 0.02]), z6, z6, z6, z5, z5, z5, z5.astype(bool), true_wrench=z6)
+        work = np.zeros((2, len(WORK)))
+        tr = Traces(np.array([0.0, 0.02]), z6, z6, z6, z5, z5, z5, z5.astype(bool), true_wrench=z6, work=work)
         m = metrics(tr, Limits(settle=0.0)) | {"wall_time": 0.0, "real_time_factor": 0.0}
         _COLUMNS = dict.fromkeys(_flatten(m))
     return _COLUMNS

@@ -328,6 +328,7 @@ impl<const N: usize> Asmc<N> {
                 contributions: [l1.contribution, l2.contribution, l3.contribution],
                 pose: p,
                 pose_error: e,
+                active_work: self.monitor.work(),
             },
         })
     }

@@ -84,15 +84,22 @@ impl Monitor {
         }
         let limits = [safety.max_active_work, safety.max_active_work_torque];
         for (i, axis) in [0usize, 1, 3, 4].into_iter().enumerate() {
-            let Some(limit) = limits[i / 2] else { continue };
+            // Summed with or without a limit: the sums are a diagnostic too.
             let v = jn.row(axis).dot(&qd.transpose());
             let work = (keep * self.work[i] + ts * wrench[axis] * v).max(0.0);
-            if work > limit {
+            if let Some(limit) = limits[i / 2]
+                && work > limit
+            {
                 return Err(Fault::ActiveWork { axis, work, limit });
             }
             next.work[i] = work;
         }
         Ok(next)
+    }
+
+    /// The work sums, J: along tool x, y, about tool x, y.
+    pub(crate) fn work(&self) -> [f64; 4] {
+        self.work
     }
 }
 
