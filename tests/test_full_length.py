@@ -20,19 +20,22 @@ tests/test_sim_scenarios.py)."""
 from __future__ import annotations
 
 import json
+import re
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
 import pytest
-from obstacles import obstacle_scenarios
 
 from asmc.sim import Scenario, claims, measures, run
 from asmc.sim.figures import Run
 from asmc.sim.metrics import metrics
 from asmc.sim.reproduce import paper_law_scenarios
 from asmc.sim.results import Results
+
+import doc_numbers
+from obstacles import obstacle_scenarios
 
 #: The reading may pass Fmax by this much (N); measured 0.4.0: +0.25 N
 #: (`obstacle-mid` for 2400 s, at 2394.7 s).
@@ -42,6 +45,8 @@ READING_BAND = 0.5
 TRUE_BAND = 1.0
 #: The claims judged here, by section (§6.3: tests/test_sim_scenarios.py).
 SECTIONS = ("6.2", "6.4", "6.5", "7.2", "7.3", "7.4")
+#: docs/arms.md's names of the arms → their §6.2 A obstacle scenario.
+ARMS = {"Sawyer": "obstacle-mid"} | {a: f"obstacle-mid-{a.lower()}" for a in ("Panda", "UR5e", "Gen3")}
 #: Runs whose traces the judges read; longer ones keep their metrics only.
 TRACES_UP_TO = 300.0
 
@@ -59,6 +64,7 @@ def jobs() -> dict[tuple[str, str], list[str]]:
     every obstacle scenario as shipped, grouped by prefix, and every run the
     judged claims read, with each law the reproduction runs it with."""
     wanted = {(n, "shipped") for n in obstacle_scenarios()}
+    wanted |= {(n, "paper") for n in ARMS.values()}  # docs/arms.md's paper-law figures
     for c in claims.CLAIMS:
         if c.section in SECTIONS:
             wanted |= {(n, "shipped") for n in c.runs}
@@ -222,3 +228,34 @@ def test_no_check_trips_with_slow_servos_and_noise_or_20_ms_latency(name, settin
     obstacle run, the dynamic run, a fast tilt and the CAC."""
     m = run(Scenario.load(name, setting | {"duration": 60.0})).metrics()
     assert m["faults"] == []
+
+
+# ------------------------------------------------------------------ docs/arms.md
+
+
+@pytest.mark.parametrize(
+    "row", doc_numbers.table("arms.md", "`asmc-sim sweep arms-obstacle` (§6.2 A"), ids=lambda r: r[0]
+)
+def test_each_arms_obstacle_run_gives_the_docs_table(runs, row):
+    """docs/arms.md's §6.2 A table (250 s as shipped), within what another
+    machine's rounding moves a chaotic sliding-mode run by."""
+    m = runs[(ARMS[row[0]], "shipped")][0]
+    rms, fx, fy, tracking, peak = (doc_numbers.number(c) for c in row[1:6])
+    assert m["fz_error_rms"] == pytest.approx(rms, rel=0.1)
+    assert m["max_abs_fx"] == pytest.approx(fx, rel=0.15) and m["max_abs_fy"] == pytest.approx(fy, rel=0.05)
+    assert 1e3 * m["tracking_rms"] == pytest.approx(tracking, rel=0.15)
+    assert 1e3 * m["tracking_peak"] == pytest.approx(peak, rel=0.2)
+
+
+def test_the_papers_law_breaks_the_bound_on_every_arm_as_the_docs_say(runs):
+    """docs/arms.md: with the paper's law alone the bound breaks on every
+    arm alike (its max |Fy| per arm)."""
+    text = (doc_numbers.DOCS / "arms.md").read_text()
+    found = re.search(
+        r"max \|Fy\| ([\d.]+) \(Sawyer\), ([\d.]+) \(Panda\),\s+([\d.]+)\s+\(UR5e\), ([\d.]+) N \(Gen3\)", text
+    )
+    assert found, "docs/arms.md no longer states the paper-law figures"
+    for arm, stated in zip(ARMS, map(float, found.groups()), strict=True):
+        m = runs[(ARMS[arm], "paper")][0]
+        assert m["max_abs_fy"] == pytest.approx(stated, rel=0.1), arm
+        assert m["max_abs_fy"] > 25.0

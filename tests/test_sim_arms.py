@@ -20,6 +20,7 @@ from asmc.sim.runner import run
 from asmc.sim.scenario import Scenario, ScenarioError
 from asmc.sim.scene import Scene, SceneConfig
 
+import doc_numbers
 import mujoco_reference as ref
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -244,15 +245,25 @@ def test_a_six_joint_recording_reads_back(tmp_path):
     np.testing.assert_allclose(states[0]["position"], q, rtol=0, atol=1e-12)
 
 
-@pytest.mark.parametrize("name", OTHERS)
-def test_the_circle_on_each_arm(name):
-    """The paper's circle, shortened to 12 s: contact found and held at
-    Fz,ref = −15 N, the path tracked, no fault (the full-length metrics
-    beside the Sawyer's are in docs/arms.md)."""
-    m = run(Scenario.load(f"circle-{name}", {"duration": 12.0})).metrics()
+#: docs/arms.md's names of the arms → their circle scenario.
+CIRCLES = {"Sawyer": "circle", "Panda": "circle-panda", "UR5e": "circle-ur5e", "Gen3": "circle-gen3"}
+
+
+@pytest.mark.parametrize("row", doc_numbers.table("arms.md", "`asmc-sim sweep arms-circle` (30 s)"), ids=lambda r: r[0])
+def test_the_circle_on_each_arm_gives_the_docs_table(row):
+    """The paper's circle at full length (30 s) on each arm: docs/arms.md's
+    table, within what another machine's rounding moves a chaotic
+    sliding-mode run by (a few %)."""
+    m = run(Scenario.load(CIRCLES[row[0]])).metrics()
+    fz_mean, rms, peak = (doc_numbers.number(c) for c in row[1:4])
+    fx, fy = (float(v) for v in row[4].split(","))
+    tracking = doc_numbers.number(row[5])
     assert m["status"] == "completed" and m["faults"] == [], m
-    assert abs(m["fz_mean"] + 15.0) < 1.0 and m["fz_error_rms"] < 3.0, m
-    assert m["tracking_rms"] < 0.002, m
+    assert m["fz_mean"] == pytest.approx(fz_mean, abs=0.15)
+    assert m["fz_error_rms"] == pytest.approx(rms, rel=0.1)
+    assert m["fz_error_peak"] == pytest.approx(peak, rel=0.15)
+    assert m["max_abs_fx"] == pytest.approx(fx, rel=0.15) and m["max_abs_fy"] == pytest.approx(fy, rel=0.15)
+    assert 1e3 * m["tracking_rms"] == pytest.approx(tracking, abs=0.15)
 
 
 def test_a_ur5e_run_records_replays_and_renders(tmp_path):

@@ -7,12 +7,13 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from obstacles import obstacle_scenarios
 
 from asmc.sim import ForceTorqueSensor, Scenario, Scene, SceneConfig, run
 from asmc.sim.arms import DEFAULT_MAX_ACCELERATION
 from asmc.sim.loop import IDEAL, SAWYER, CommandQueue, Delay, Loop, LoopConfig
 from asmc.sim.scenario import ScenarioError
+
+from obstacles import obstacle_scenarios
 
 STEPS = 10  # physics steps per 20 ms tick
 
