@@ -47,6 +47,15 @@ TRUE_BAND = 1.0
 SECTIONS = ("6.2", "6.4", "6.5", "7.2", "7.3", "7.4")
 #: docs/arms.md's names of the arms → their §6.2 A obstacle scenario.
 ARMS = {"Sawyer": "obstacle-mid"} | {a: f"obstacle-mid-{a.lower()}" for a in ("Panda", "UR5e", "Gen3")}
+#: The laws the runs here use: the reproduction's (shipped, paper), the
+#: shipped law without its cap on W̄z (`max_weights`), and the paper's law
+#: from the strong initial gain W̄ = 1.15 (the other reading of `u⁺x`).
+LAWS = claims.LAWS | {
+    "uncapped": {"config.max_weights": [None] * 5},
+    "strong": {"config.reaching_floor": "none", "config.weights": [0.33, 0.3, 0.3, 1.15, 1.15]},
+}
+#: The runs docs/lateral-force-bound.md's figures on the cap and on W̄ = 1.15 come from.
+STRONG = ("obstacle-mid", "obstacle-three-quarters", "dynamic", "compare-asmc")
 #: Runs whose traces the judges read; longer ones keep their metrics only.
 TRACES_UP_TO = 300.0
 
@@ -65,19 +74,20 @@ def jobs() -> dict[tuple[str, str], list[str]]:
     judged claims read, with each law the reproduction runs it with."""
     wanted = {(n, "shipped") for n in obstacle_scenarios()}
     wanted |= {(n, "paper") for n in ARMS.values()}  # docs/arms.md's paper-law figures
+    wanted |= {("initial-gain-0.069", "uncapped")} | {(n, "strong") for n in STRONG}
     for c in claims.CLAIMS:
         if c.section in SECTIONS:
             wanted |= {(n, "shipped") for n in c.runs}
             wanted |= {(n, "paper") for n in c.runs if n in paper_law_scenarios()}
     groups: dict[tuple[str, str], list[str]] = {}
     for n, law in sorted(wanted):
-        groups.setdefault((_key(Scenario.load(n, claims.LAWS[law])), law), []).append(n)
+        groups.setdefault((_key(Scenario.load(n, LAWS[law])), law), []).append(n)
     return {(max(ns, key=lambda n: Scenario.load(n).duration), law): ns for (_, law), ns in groups.items()}
 
 
 def _run(name: str, law: str, members: list[str]) -> dict[str, tuple[dict[str, Any], Run | None]]:
     """Each member's metrics, and its traces where the judges need them."""
-    s = Scenario.load(name, claims.LAWS[law])
+    s = Scenario.load(name, LAWS[law])
     result = run(s)
     meta = {"scenario": name, "controller": s.controller, "scenario_json": json.dumps(s.to_dict())}
     out = {}
@@ -259,3 +269,28 @@ def test_the_papers_law_breaks_the_bound_on_every_arm_as_the_docs_say(runs):
         m = runs[(ARMS[arm], "paper")][0]
         assert m["max_abs_fy"] == pytest.approx(stated, rel=0.1), arm
         assert m["max_abs_fy"] > 25.0
+
+
+# ------------------------------------------------------------------ docs/lateral-force-bound.md
+
+
+def test_the_cap_on_the_normal_gain_stops_its_drift(runs):
+    """docs/lateral-force-bound.md, "Decided (0.2.1)": over 2400 s with the
+    Sawyer's loop law (21) drifts W̄z up (0.33 → 2.38, Fz error 3.21 N RMS
+    measured 0.4.0); the `sawyer` preset's cap holds it at 1.0 and the
+    force error drops (2.54 N RMS)."""
+    capped, uncapped = runs[("initial-gain-0.069", "shipped")][0], runs[("initial-gain-0.069", "uncapped")][0]
+    assert uncapped["final_weights"]["z"] > 2.0 and capped["final_weights"]["z"] == pytest.approx(1.0, abs=0.01)
+    assert uncapped["fz_error_rms"] == pytest.approx(3.21, rel=0.05)
+    assert capped["fz_error_rms"] == pytest.approx(2.54, rel=0.05)
+    assert uncapped["faults"] == capped["faults"] == []
+
+
+@pytest.mark.parametrize("name", STRONG)
+def test_from_a_strong_initial_gain_the_papers_law_keeps_the_bound(runs, name):
+    """docs/lateral-force-bound.md: from W̄ = 1.15 the paper's law holds the
+    bound (17.1–17.3 N measured 0.4.0) but its gain barely moves (the
+    inequality weights end at 1.08–1.15)."""
+    m = runs[(name, "strong")][0]
+    assert m["faults"] == [] and 15.0 < m["max_abs_lateral"] <= 18.0, m["max_abs_lateral"]
+    assert 1.05 <= max(m["final_weights"]["x"], m["final_weights"]["y"]) <= 1.15
