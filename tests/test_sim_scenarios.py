@@ -263,7 +263,7 @@ def test_with_an_adapted_gain_the_lateral_force_stays_at_its_bound():
     band = 0.02 * 0.06 * 0.25 * 2000.0  # (20) with the obstacle's stiffness: Ts u⁺ W̄ Ks
     assert result.faults == []
     assert tr.active[:, 4].sum() > 20
-    assert fy.max() < 20.0 + 5.0, fy.max()  # from 0.069 it reaches 36 N
+    assert fy.max() <= 20.0 + 0.5, fy.max()  # measured 0.4.0: 18.2 N; from 0.069 with the paper's law: 36 N
     assert np.mean(fy > 20.0 + 4 * band) < 0.03
 
 
