@@ -35,6 +35,9 @@
 //!   [`command::VelocityCommand`] (§4.6.1), with its limits and the ramp to
 //!   rest on a stop.
 //! - [`posture`]: level 3, the home posture both controllers keep (38).
+//! - [`wrench`]: from a force/torque sensor's raw reading (sensor frame,
+//!   tool weight and bias in it) to the wrench the controllers read,
+//!   [`wrench::WrenchPipeline`].
 //!
 //! # Conventions
 //!
@@ -92,6 +95,7 @@ mod name;
 pub mod posture;
 pub mod safety;
 pub mod tick;
+pub mod wrench;
 
 pub use controller::Controller;
 pub use error::{ChainError, ConfigError, KinematicsError};

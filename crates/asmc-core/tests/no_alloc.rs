@@ -82,3 +82,30 @@ fn hierarchy_and_pseudo_inverse_do_not_allocate() {
         assert!(p.is_ok());
     }
 }
+
+#[test]
+fn the_wrench_pipeline_does_not_allocate() {
+    use asmc_core::wrench::{PipelineConfig, ToolLoad, WrenchPipeline, from_base};
+    use nalgebra::{Rotation3, Vector3, Vector6};
+    let mut config = PipelineConfig {
+        cutoff_hz: Some(10.0),
+        ..PipelineConfig::default()
+    };
+    config.load = ToolLoad {
+        mass: 0.3,
+        com: Vector3::new(0.0, 0.01, 0.03),
+    };
+    let mut p = WrenchPipeline::new(config).unwrap();
+    let r = Rotation3::from_euler_angles(0.1, -0.2, 0.3);
+    let raw = Vector6::new(1.0, -2.0, 3.0, 0.1, -0.2, 0.3);
+    let (n, w) = allocations_in(|| (p.update(&raw, &r), p.update(&raw, &r)));
+    assert_eq!(n, 0, "the pipeline allocated");
+    assert!(w.0.is_ok() && w.1.is_ok());
+    let (n, _) = allocations_in(|| from_base(&raw, &Vector3::zeros(), &r, &Vector3::x()));
+    assert_eq!(n, 0, "from_base allocated");
+    let mut bad = raw;
+    bad[2] = f64::NAN;
+    let (n, e) = allocations_in(|| p.update(&bad, &r));
+    assert_eq!(n, 0, "an error allocated");
+    assert!(e.is_err());
+}

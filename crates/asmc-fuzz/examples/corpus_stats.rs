@@ -28,7 +28,9 @@ fn main() -> ExitCode {
             }
         };
         for entry in entries.flatten() {
-            let Ok(data) = std::fs::read(entry.path()) else { continue };
+            let Ok(data) = std::fs::read(entry.path()) else {
+                continue;
+            };
             let s = run(&data);
             files += 1;
             total.ticks += s.ticks;

@@ -1,0 +1,234 @@
+//! The wrench pipeline (`asmc_core::wrench`): its signs and frames against
+//! the statics of a tool hanging from a sensor, written here the other way
+//! round (from the tool's free body to what the sensor must read), its
+//! filter, `from_base`, and its errors.
+
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod common;
+
+use asmc_core::safety::Fault;
+use asmc_core::wrench::{PipelineConfig, STANDARD_GRAVITY, ToolLoad, WrenchPipeline, from_base};
+use common::random::Rng;
+use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
+
+fn rotation(g: &mut Rng) -> Rotation3<f64> {
+    Rotation3::from_euler_angles(
+        3.0 * (g.uniform() - 0.5) * 2.0,
+        1.4 * (g.uniform() - 0.5) * 2.0,
+        3.0 * (g.uniform() - 0.5) * 2.0,
+    )
+}
+
+fn vec3(g: &mut Rng, scale: f64) -> Vector3<f64> {
+    Vector3::new(g.normal(), g.normal(), g.normal()) * scale
+}
+
+fn split(w: &Vector6<f64>) -> (Vector3<f64>, Vector3<f64>) {
+    (
+        Vector3::new(w[0], w[1], w[2]),
+        Vector3::new(w[3], w[4], w[5]),
+    )
+}
+
+fn join(f: Vector3<f64>, t: Vector3<f64>) -> Vector6<f64> {
+    Vector6::new(f[0], f[1], f[2], t[0], t[1], t[2])
+}
+
+/// What the sensor reads: the tool's free body in equilibrium. Forces on
+/// the tool: the sensor's `(−f_s, −τ_s)` at the sensor origin, its weight
+/// at the centre of mass, the environment's `(f_e, τ_e)` at the tool
+/// origin; they sum to zero. All of it in base axes about the base origin,
+/// then the sensor's reading (the load on it, `f_s`, `τ_s`) in sensor axes.
+#[allow(clippy::too_many_arguments)]
+fn sensor_reading(
+    base_from_tool: &Rotation3<f64>,
+    tool_origin: &Vector3<f64>,
+    tool_from_sensor: &Rotation3<f64>,
+    sensor_in_tool: &Vector3<f64>,
+    load: &ToolLoad,
+    gravity: &Vector3<f64>,
+    env_in_tool: &Vector6<f64>,
+    bias: &Vector6<f64>,
+) -> Vector6<f64> {
+    let base_from_sensor = base_from_tool * tool_from_sensor;
+    let sensor_origin = tool_origin + base_from_tool * sensor_in_tool;
+    let com = sensor_origin + base_from_sensor * load.com;
+    let (fe_t, te_t) = split(env_in_tool);
+    let (fe, te) = (base_from_tool * fe_t, base_from_tool * te_t);
+    let weight = load.mass * gravity;
+    // Σ forces: −f_s + weight + f_e = 0; Σ moments about the base origin:
+    // −τ_s − sensor_origin × f_s + com × weight + te + tool_origin × fe = 0.
+    let fs = weight + fe;
+    let ts = com.cross(&weight) + te + tool_origin.cross(&fe) - sensor_origin.cross(&fs);
+    let sensor_from_base = base_from_sensor.inverse();
+    join(sensor_from_base * fs, sensor_from_base * ts) + bias
+}
+
+#[test]
+fn the_pipeline_recovers_the_environments_wrench_at_any_pose() {
+    let mut g = Rng::new(7);
+    for _ in 0..200 {
+        let mount = rotation(&mut g);
+        let config = PipelineConfig {
+            mount_rotation: *mount.matrix(),
+            mount_translation: vec3(&mut g, 0.05),
+            load: ToolLoad {
+                mass: 2.0 * g.uniform(),
+                com: vec3(&mut g, 0.04),
+            },
+            bias: Vector6::from_fn(|_, _| g.normal()),
+            ..PipelineConfig::default()
+        };
+        let mut p = WrenchPipeline::new(config).unwrap();
+        let pose = rotation(&mut g);
+        let origin = vec3(&mut g, 0.5);
+        let env = Vector6::from_fn(|_, _| 10.0 * g.normal());
+        let raw = sensor_reading(
+            &pose,
+            &origin,
+            &mount,
+            &config.mount_translation,
+            &config.load,
+            &config.gravity,
+            &env,
+            &config.bias,
+        );
+        let w = p.update(&raw, &pose).unwrap();
+        assert!((w - env).amax() < 1e-9, "{w} against {env}");
+    }
+}
+
+#[test]
+fn a_tool_in_the_air_reads_zero_at_every_orientation() {
+    let mut g = Rng::new(3);
+    let config = PipelineConfig {
+        load: ToolLoad {
+            mass: 0.6,
+            com: Vector3::new(0.005, -0.002, 0.04),
+        },
+        mount_translation: Vector3::new(0.0, 0.0, -0.0716),
+        ..PipelineConfig::default()
+    };
+    let p = WrenchPipeline::new(config).unwrap();
+    for _ in 0..50 {
+        let pose = rotation(&mut g);
+        let raw = sensor_reading(
+            &pose,
+            &Vector3::zeros(),
+            &Rotation3::identity(),
+            &config.mount_translation,
+            &config.load,
+            &config.gravity,
+            &Vector6::zeros(),
+            &Vector6::zeros(),
+        );
+        // The uncompensated reading is the weight: 5.9 N.
+        assert!((split(&raw).0.norm() - 0.6 * STANDARD_GRAVITY).abs() < 1e-9);
+        assert!(p.compensate(&raw, &pose).unwrap().amax() < 1e-12);
+    }
+}
+
+#[test]
+fn pressing_down_reads_negative_fz() {
+    // The crate's sign: pressing the tool into a surface along tool z
+    // gives Fz < 0. Tool pointing down, the surface pushes up (base +z) on
+    // it with 15 N; sensor and tool axes aligned, no tool mass.
+    let down = Rotation3::from_axis_angle(&Vector3::x_axis(), core::f64::consts::PI);
+    let p = WrenchPipeline::new(PipelineConfig::default()).unwrap();
+    let env_base = Vector6::new(0.0, 0.0, 15.0, 0.0, 0.0, 0.0);
+    let env_tool = from_base(&env_base, &Vector3::zeros(), &down, &Vector3::zeros());
+    assert!((env_tool[2] + 15.0).abs() < 1e-12, "{env_tool}");
+    // The sensor reads the load on it: the same wrench, its own axes.
+    assert!((p.compensate(&env_tool, &down).unwrap()[2] + 15.0).abs() < 1e-12);
+}
+
+#[test]
+fn from_base_moves_a_wrench_to_the_tool_origin() {
+    let mut g = Rng::new(5);
+    for _ in 0..50 {
+        let pose = rotation(&mut g);
+        let origin = vec3(&mut g, 0.5);
+        let env = Vector6::from_fn(|_, _| g.normal());
+        // The environment's wrench about the tool origin in tool axes, then
+        // in base axes about another point `at`.
+        let at = vec3(&mut g, 0.5);
+        let (f, t) = split(&env);
+        let (fb, tb) = (pose * f, pose * t);
+        let tb_at = tb + (origin - at).cross(&fb);
+        let back = from_base(&join(fb, tb_at), &at, &pose, &origin);
+        assert!((back - env).amax() < 1e-12);
+    }
+}
+
+#[test]
+fn the_filter_is_first_order_at_its_cutoff() {
+    let config = PipelineConfig {
+        cutoff_hz: Some(5.0),
+        ts: 0.001,
+        ..PipelineConfig::default()
+    };
+    let mut p = WrenchPipeline::new(config).unwrap();
+    let r = Rotation3::identity();
+    assert_eq!(p.update(&Vector6::zeros(), &r).unwrap(), Vector6::zeros());
+    let step = Vector6::repeat(1.0);
+    // After one time constant 1 / (2π · 5 Hz) ≈ 31.8 ms: 1 − 1/e.
+    let mut y = Vector6::zeros();
+    for _ in 0..32 {
+        y = p.update(&step, &r).unwrap();
+    }
+    let alpha = 1.0 - (-2.0 * core::f64::consts::PI * 5.0 * 0.001f64).exp();
+    assert!((y[0] - (1.0 - (1.0 - alpha).powi(32))).abs() < 1e-12);
+    assert!((y[0] - (1.0 - (-1.0f64).exp())).abs() < 0.01, "{}", y[0]);
+    p.reset();
+    assert_eq!(p.update(&step, &r).unwrap(), step); // the first reading passes
+}
+
+#[test]
+fn a_broken_reading_is_a_fault_and_leaves_the_filter() {
+    let mut p = WrenchPipeline::new(PipelineConfig {
+        cutoff_hz: Some(10.0),
+        ..PipelineConfig::default()
+    })
+    .unwrap();
+    let r = Rotation3::identity();
+    let first = p.update(&Vector6::repeat(2.0), &r).unwrap();
+    let mut bad = Vector6::repeat(2.0);
+    bad[4] = f64::NAN;
+    match p.update(&bad, &r) {
+        Err(Fault::NonFinite { field, index }) => assert_eq!((field, index), ("raw", 4)),
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(p.update(&Vector6::repeat(2.0), &r).unwrap(), first);
+}
+
+#[test]
+fn bad_configs_name_their_field() {
+    type Edit = fn(&mut PipelineConfig);
+    let cases: [(&str, Edit); 8] = [
+        ("mount_rotation", |c| {
+            c.mount_rotation = Matrix3::identity() * 2.0
+        }),
+        ("mount_rotation", |c| {
+            c.mount_rotation = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0))
+        }),
+        ("mount_rotation", |c| c.mount_rotation[(0, 1)] = f64::NAN),
+        ("load.mass", |c| c.load.mass = -0.1),
+        ("load.com", |c| c.load.com[1] = f64::INFINITY),
+        ("bias", |c| c.bias[5] = f64::NAN),
+        ("cutoff_hz", |c| c.cutoff_hz = Some(30.0)), // Nyquist at 50 Hz ticks: 25 Hz
+        ("ts", |c| c.ts = 0.0),
+    ];
+    for (field, edit) in cases {
+        let mut c = PipelineConfig::default();
+        edit(&mut c);
+        let e = WrenchPipeline::new(c).unwrap_err();
+        assert_eq!(e.field, field, "{e}");
+        assert!(e.to_string().contains(field));
+    }
+    let mut p = WrenchPipeline::new(PipelineConfig::default()).unwrap();
+    assert_eq!(
+        p.set_bias(&Vector6::repeat(f64::NAN)).unwrap_err().field,
+        "bias"
+    );
+}
