@@ -36,9 +36,11 @@ from asmc._core import (
     Kinematics,
     Recorder,
     VelocityCommand,
+    WrenchPipeline,
     pseudo_inverse,
     solve_hierarchy,
     with_jacobian_error,
+    wrench_from_base,
 )
 
 # help() and IDEs show every key of the configs: the table of
@@ -59,7 +61,9 @@ __all__ = [
     "Kinematics",
     "Recorder",
     "VelocityCommand",
+    "WrenchPipeline",
     "pseudo_inverse",
     "solve_hierarchy",
     "with_jacobian_error",
+    "wrench_from_base",
 ]

@@ -20,9 +20,11 @@ __all__ = [
     "Kinematics",
     "Recorder",
     "VelocityCommand",
+    "WrenchPipeline",
     "pseudo_inverse",
     "solve_hierarchy",
     "with_jacobian_error",
+    "wrench_from_base",
 ]
 
 class AsmcError(Exception):
@@ -696,6 +698,61 @@ class VelocityCommand:
     @property
     def dof(self) -> int:
         """Joint count n."""
+
+@final
+class WrenchPipeline:
+    """The wrench pipeline of a wrist force/torque sensor: each ``update(raw,
+    base_from_tool)`` takes the sensor's raw reading (6,) — the load on its
+    tool side, the tool's weight included, in the sensor's axes about its
+    origin, N and N·m — and the tool's orientation ⁰Rₙ (3, 3), and returns
+    the wrench the controllers read: the environment's wrench on the tool,
+    in tool axes about the tool frame's origin. In this order: the bias is
+    subtracted (sensor axes), the tool's weight at the current orientation
+    (``mass`` kg at ``com``, sensor frame, m; ``gravity`` in the base
+    frame), the result moved to the tool frame with the fixed mount
+    (``mount_rotation`` ᵗRₛ, ``mount_translation`` ᵗpₛ, m), then low-passed
+    at ``cutoff_hz`` (None: no filter) for readings ``ts`` s apart.
+    Raises ValueError naming a bad field, ControlFault on a NaN or
+    infinite reading or pose (the filter keeps its state)."""
+
+    def __new__(
+        cls,
+        mount_rotation: _Array | None = None,
+        mount_translation: _Array | None = None,
+        mass: float = 0.0,
+        com: _Array | None = None,
+        gravity: _Array | None = None,
+        bias: _Array | None = None,
+        cutoff_hz: float | None = None,
+        ts: float = 0.02,
+    ) -> WrenchPipeline: ...
+    def update(self, raw: _Array, base_from_tool: _Array) -> _Array:
+        """The wrench the controllers read, (6,), from one ``raw`` reading
+        (6,) with the tool at ``base_from_tool`` (3, 3)."""
+
+    def compensate(self, raw: _Array, base_from_tool: _Array) -> _Array:
+        """The same without the filter (and without touching it)."""
+
+    def weight(self, base_from_tool: _Array) -> _Array:
+        """The tool's weight as the sensor reads it (6,), sensor axes about its
+        origin, at the tool orientation ``base_from_tool`` (3, 3)."""
+
+    @property
+    def bias(self) -> _Array:
+        """The bias (6,), sensor axes, N and N·m; set it to re-tare."""
+
+    @bias.setter
+    def bias(self, bias: _Array) -> None:
+        """The bias (6,), sensor axes, N and N·m; set it to re-tare."""
+
+    def reset(self) -> None:
+        """Forget the filter's state: the next reading passes unfiltered."""
+
+def wrench_from_base(wrench: _Array, at: _Array, base_from_tool: _Array, tool_origin: _Array) -> _Array:
+    """A wrench (6,) given in the base frame about the point ``at`` (3,) —
+    the environment's wrench on the robot — in the controllers' convention:
+    tool axes, about the tool frame's origin ``tool_origin`` (3,), with the
+    tool at ``base_from_tool`` (3, 3)."""
 
 def pseudo_inverse(a: _Array, tolerance: float = 1e-09) -> tuple[_Array, int]:
     """Moore–Penrose pseudoinverse of ``a``, shape (m, n) with n = 6 or 7

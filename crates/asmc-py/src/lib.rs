@@ -15,6 +15,7 @@ mod controller;
 mod dof;
 mod hierarchy;
 mod recorder;
+mod wrench;
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyException;
@@ -55,6 +56,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<config::AdmittanceConfig>()?;
     m.add_class::<recorder::Recorder>()?;
     m.add_class::<command::VelocityCommand>()?;
+    m.add_class::<wrench::WrenchPipeline>()?;
+    m.add_function(wrap_pyfunction!(wrench::wrench_from_base, m)?)?;
     m.add_function(wrap_pyfunction!(hierarchy::pseudo_inverse, m)?)?;
     m.add_function(wrap_pyfunction!(hierarchy::with_jacobian_error, m)?)?;
     m.add_function(wrap_pyfunction!(hierarchy::solve_hierarchy, m)?)?;
