@@ -13,7 +13,6 @@ it takes about a minute per simulated hour. Exit status 1 if a check fails.
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 import sys
 import time
@@ -21,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from asmc.sim import Scenario, run
+from asmc.sim import Scenario, run, scenario
 from asmc.sim.logs import read
 from asmc.sim.metrics import ROWS
 
@@ -31,22 +30,7 @@ PERIOD = 250.0  # s: the dynamic scenario's script
 def repeated(hours: float) -> Scenario:
     """`dynamic` with its plate and obstacle keyframes repeated to fill
     `hours`."""
-    base = Scenario.load("dynamic")
-    laps = int(np.ceil(hours * 3600.0 / PERIOD))
-
-    def shifted(frames: list[dict], lap: int) -> list[dict]:
-        out = copy.deepcopy(frames)
-        for f in out:
-            f["t"] = f["t"] + lap * PERIOD
-        return out
-
-    plate = [f for lap in range(laps) for f in shifted(base.plate, lap)]
-    obstacles = []
-    for o in base.obstacle:
-        o = copy.deepcopy(o)
-        o["path"] = [f for lap in range(laps) for f in shifted(o["path"], lap)]
-        obstacles.append(o)
-    return Scenario.load("dynamic", {"duration": hours * 3600.0, "plate": plate, "obstacle": obstacles})
+    return scenario.repeated("dynamic", PERIOD, hours * 3600.0)
 
 
 def rss_mb() -> float:

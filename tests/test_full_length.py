@@ -26,6 +26,7 @@ from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from asmc.sim import Scenario, claims, measures, run
@@ -294,3 +295,22 @@ def test_from_a_strong_initial_gain_the_papers_law_keeps_the_bound(runs, name):
     m = runs[(name, "strong")][0]
     assert m["faults"] == [] and 15.0 < m["max_abs_lateral"] <= 18.0, m["max_abs_lateral"]
     assert 1.05 <= max(m["final_weights"]["x"], m["final_weights"]["y"]) <= 1.15
+
+
+def test_after_a_lap_the_dynamic_script_passes_fmax_by_up_to_3_n():
+    """The bound that holds over an hour (docs/lateral-force-bound.md, "Over
+    an hour"): `dynamic`'s script repeated (scripts/soak.py) keeps the
+    reading within Fmax + 0.5 N on its first lap only; by then the adaptive
+    inequality gains have shrunk toward 0 under the reaching floor, and on every
+    later lap the floor alone lets the obstacles push to 21.3–22.5 N read
+    (22.7 N true over an hour, measured 0.4.0). Asserted as it is, so a fix
+    (issue "adaptive gains that settle") shows here."""
+    from asmc.sim.scenario import repeated
+
+    tr = run(repeated("dynamic", 250.0, 500.0)).traces
+    lateral = np.abs(tr.wrench[:, :2]).max(axis=1)
+    first, second = lateral[tr.t < 250.0], lateral[tr.t >= 250.0]
+    assert first.max() <= 20.0 + READING_BAND
+    assert 20.0 + READING_BAND < second.max() <= 20.0 + 3.0, second.max()
+    # The inequality gains have shrunk from 0.069 (one of them to 0 already).
+    assert tr.weights[-1, 3:].min() < 0.005 and tr.weights[-1, 3:].max() < 0.035

@@ -390,6 +390,20 @@ class _Placeholder:
     plate_origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
+def repeated(name: str, period: float, duration: float) -> Scenario:
+    """Shipped scenario `name` with its plate and obstacle keyframes repeated
+    every `period` s to fill `duration` s (a soak: the same script lap after
+    lap, the controller's state carried over)."""
+    base = Scenario.load(name)
+    laps = math.ceil(duration / period)
+
+    def shifted(frames: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        return [f | {"t": f["t"] + lap * period} for lap in range(laps) for f in copy.deepcopy(frames)]
+
+    obstacles = [copy.deepcopy(o) | {"path": shifted(o.get("path", []))} for o in base.obstacle]
+    return Scenario.load(name, {"duration": duration, "plate": shifted(base.plate), "obstacle": obstacles})
+
+
 def names() -> list[str]:
     """The shipped scenarios, sorted."""
     return sorted(p.stem for p in SCENARIOS.glob("*.toml"))
