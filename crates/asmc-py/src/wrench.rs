@@ -25,6 +25,18 @@ fn rotation(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Rotation3<f64>> {
     Ok(Rotation3::from_matrix_unchecked(m))
 }
 
+/// A reading's arguments: the raw wrench (NaN reaches the core's check)
+/// and the tool's orientation.
+fn reading(
+    raw: &Bound<'_, PyAny>,
+    base_from_tool: &Bound<'_, PyAny>,
+) -> PyResult<(Vector6<f64>, Rotation3<f64>)> {
+    Ok((
+        vector_unchecked::<6>(raw, "raw")?,
+        rotation(base_from_tool, "base_from_tool")?,
+    ))
+}
+
 /// The wrench pipeline of a wrist force/torque sensor: each ``update(raw,
 /// base_from_tool)`` takes the sensor's raw reading (6,) — the load on its
 /// tool side, the tool's weight included, in the sensor's axes about its
@@ -97,12 +109,9 @@ impl WrenchPipeline {
         raw: &Bound<'py, PyAny>,
         base_from_tool: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let raw: Vector6<f64> = vector_unchecked::<6>(raw, "raw")?;
-        let r = rotation(base_from_tool, "base_from_tool")?;
-        self.inner
-            .update(&raw, &r)
-            .map(|w| vector_out(py, &w))
-            .map_err(fault)
+        let (raw, r) = reading(raw, base_from_tool)?;
+        let w = self.inner.update(&raw, &r).map_err(fault)?;
+        Ok(vector_out(py, &w))
     }
 
     /// The same without the filter (and without touching it).
@@ -112,12 +121,9 @@ impl WrenchPipeline {
         raw: &Bound<'py, PyAny>,
         base_from_tool: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let raw: Vector6<f64> = vector_unchecked::<6>(raw, "raw")?;
-        let r = rotation(base_from_tool, "base_from_tool")?;
-        self.inner
-            .compensate(&raw, &r)
-            .map(|w| vector_out(py, &w))
-            .map_err(fault)
+        let (raw, r) = reading(raw, base_from_tool)?;
+        let w = self.inner.compensate(&raw, &r).map_err(fault)?;
+        Ok(vector_out(py, &w))
     }
 
     /// The tool's weight as the sensor reads it (6,), sensor axes about its
