@@ -47,6 +47,7 @@ use nalgebra::{Matrix3, Rotation3, Vector3, Vector6};
 
 use crate::error::{ConfigError, check};
 use crate::safety::{Fault, check_finite};
+use crate::tick::Phase;
 
 /// Standard gravity, m/s² (ISO 80000-3).
 pub const STANDARD_GRAVITY: f64 = 9.80665;
@@ -204,6 +205,19 @@ impl WrenchPipeline {
         self.filtered = None;
     }
 
+    /// Re-tare: take `bias` (from a [`Tare`]) as the sensor's offset, unless
+    /// the controller is in contact. A new bias shifts the wrench the
+    /// controller reads by the change; in contact that is a step in the
+    /// force error, and so in the command: refused with
+    /// [`TareError::InContact`]. Out of contact (the approach) the controller
+    /// does not act on the force beyond its switch to contact.
+    pub fn retare(&mut self, bias: &Vector6<f64>, phase: Phase) -> Result<(), TareError> {
+        if phase == Phase::Contact {
+            return Err(TareError::InContact);
+        }
+        self.set_bias(bias).map_err(|_| TareError::NonFinite)
+    }
+
     /// The tool's weight in sensor axes about the sensor origin at the
     /// sensor's orientation `ˢR₀`, as the sensor reads it.
     pub fn weight_in_sensor(&self, sensor_from_base: &Rotation3<f64>) -> Vector6<f64> {
@@ -253,6 +267,81 @@ impl WrenchPipeline {
         };
         self.filtered = Some(y);
         Ok(y)
+    }
+}
+
+/// Why a re-tare was refused.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TareError {
+    /// The controller is in contact: the new bias would step the command.
+    InContact,
+    /// The bias has a NaN or an infinity.
+    NonFinite,
+}
+
+impl core::fmt::Display for TareError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::InContact => write!(
+                f,
+                "re-taring in contact is refused: the new bias would step the force error and the command; lift off (approach phase) first"
+            ),
+            Self::NonFinite => write!(f, "the bias has a NaN or an infinity"),
+        }
+    }
+}
+
+impl core::error::Error for TareError {}
+
+/// A bias estimate out of contact: the mean, over `window` readings, of
+/// the raw reading minus the tool's weight at that reading's orientation
+/// (so the arm may move while taring). Feed it readings while nothing
+/// touches the tool (before the approach, or lifted off); once the window
+/// is full [`Tare::add`] gives the bias for [`WrenchPipeline::retare`] and
+/// starts again.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tare {
+    window: u32,
+    count: u32,
+    sum: Vector6<f64>,
+}
+
+impl Tare {
+    /// A tare over `window` readings (≥ 1; e.g. 0.5 s of readings).
+    pub fn new(window: u32) -> Result<Self, ConfigError> {
+        check(window >= 1, "window", ">= 1 reading", f64::from(window))?;
+        Ok(Self {
+            window,
+            count: 0,
+            sum: Vector6::zeros(),
+        })
+    }
+
+    /// Readings taken so far in this window.
+    pub fn count(&self) -> u32 {
+        self.count
+    }
+
+    /// Add one reading (`raw`, sensor axes, with the tool at
+    /// `base_from_tool`); the bias once `window` readings are in. A
+    /// non-finite reading is a fault and is not counted.
+    pub fn add(
+        &mut self,
+        pipeline: &WrenchPipeline,
+        raw: &Vector6<f64>,
+        base_from_tool: &Rotation3<f64>,
+    ) -> Result<Option<Vector6<f64>>, Fault> {
+        check_finite(raw.as_slice(), "raw")?;
+        check_finite(base_from_tool.matrix().as_slice(), "base_from_tool")?;
+        let sensor_from_base = (base_from_tool * pipeline.rotation).inverse();
+        self.sum += raw - pipeline.weight_in_sensor(&sensor_from_base);
+        self.count += 1;
+        if self.count < self.window {
+            return Ok(None);
+        }
+        let bias = self.sum / f64::from(self.count);
+        (self.count, self.sum) = (0, Vector6::zeros());
+        Ok(Some(bias))
     }
 }
 

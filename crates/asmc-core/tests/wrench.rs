@@ -232,3 +232,91 @@ fn bad_configs_name_their_field() {
         "bias"
     );
 }
+
+#[test]
+fn a_tare_finds_the_bias_while_the_arm_moves() {
+    use asmc_core::wrench::Tare;
+    let mut g = Rng::new(9);
+    let mount = rotation(&mut g);
+    let config = PipelineConfig {
+        mount_rotation: *mount.matrix(),
+        mount_translation: Vector3::new(0.0, 0.0, -0.07),
+        load: ToolLoad {
+            mass: 0.4,
+            com: Vector3::new(0.002, -0.004, 0.03),
+        },
+        ..PipelineConfig::default()
+    };
+    let mut pipeline = WrenchPipeline::new(config).unwrap();
+    let bias = Vector6::new(0.4, -0.3, 1.2, 0.02, -0.01, 0.004);
+    let mut tare = Tare::new(25).unwrap();
+    let mut found = None;
+    for i in 0..25 {
+        let pose = rotation(&mut g); // the arm moves: the weight turns in the sensor
+        let raw = sensor_reading(
+            &pose,
+            &Vector3::zeros(),
+            &mount,
+            &config.mount_translation,
+            &config.load,
+            &config.gravity,
+            &Vector6::zeros(),
+            &bias,
+        );
+        let out = tare.add(&pipeline, &raw, &pose).unwrap();
+        assert_eq!(out.is_some(), i == 24);
+        found = out.or(found);
+    }
+    let found = found.unwrap();
+    assert!((found - bias).amax() < 1e-12, "{found}");
+    assert_eq!(tare.count(), 0); // the next window starts empty
+    use asmc_core::tick::Phase;
+    use asmc_core::wrench::TareError;
+    assert_eq!(
+        pipeline.retare(&found, Phase::Contact),
+        Err(TareError::InContact)
+    );
+    pipeline.retare(&found, Phase::Approach).unwrap();
+    assert_eq!(pipeline.config().bias, found);
+    assert!(Tare::new(0).is_err());
+}
+
+/// A re-tare during the approach barely moves the ASMC's command: the
+/// approach acts on the force only through its switch to contact. Measured
+/// here: the step in q̈c when a 0.5 N bias change lands on the approach's
+/// reading, against the same tick without it.
+#[test]
+fn a_retare_in_the_approach_does_not_step_the_command() {
+    use asmc_core::asmc::{Asmc, Config, Input};
+    let chain = common::sawyer();
+    let c = Config::sawyer();
+    let q = c.posture.q0;
+    let pose = chain
+        .kinematics(&q, &nalgebra::SVector::zeros())
+        .unwrap()
+        .pose_vector();
+    let mut a = Asmc::new(chain.clone(), c).unwrap();
+    let mut b = Asmc::new(chain, c).unwrap();
+    let air = Vector6::new(0.01, -0.02, -0.05, 0.0, 0.001, 0.0);
+    let shift = Vector6::new(0.2, -0.3, 0.5, 0.003, -0.002, 0.001); // the bias change
+    for i in 0..20 {
+        let w = air * (1.0 + 0.01 * f64::from(i)); // a live sensor: never repeated
+        let ta = a
+            .step(&Input::new(q, nalgebra::SVector::zeros(), w, pose))
+            .unwrap();
+        let tb = b
+            .step(&Input::new(
+                q,
+                nalgebra::SVector::zeros(),
+                if i >= 10 { w + shift } else { w },
+                pose,
+            ))
+            .unwrap();
+        assert_eq!(ta.diagnostics.phase, asmc_core::tick::Phase::Approach);
+        assert!(
+            (ta.qdd - tb.qdd).amax() < 1e-9,
+            "tick {i}: {}",
+            (ta.qdd - tb.qdd).amax()
+        );
+    }
+}
