@@ -727,23 +727,26 @@ class WrenchPipeline:
         ts: float = 0.02,
     ) -> WrenchPipeline: ...
     def update(self, raw: _Array, base_from_tool: _Array) -> _Array:
-        """The wrench the controllers read, (6,), from one ``raw`` reading
-        (6,) with the tool at ``base_from_tool`` (3, 3)."""
+        """The wrench the controllers read, shape (6,), N and N·m (tool axes,
+        about the tool frame's origin), from one ``raw`` reading (6,) with
+        the tool at ``base_from_tool`` (3, 3), filtered."""
 
     def compensate(self, raw: _Array, base_from_tool: _Array) -> _Array:
-        """The same without the filter (and without touching it)."""
+        """The same wrench, shape (6,), N and N·m, without the filter (and
+        without touching its state)."""
 
     def weight(self, base_from_tool: _Array) -> _Array:
-        """The tool's weight as the sensor reads it (6,), sensor axes about its
-        origin, at the tool orientation ``base_from_tool`` (3, 3)."""
+        """The tool's weight as the sensor reads it, shape (6,), N and N·m,
+        sensor axes about its origin, at the tool orientation
+        ``base_from_tool`` (3, 3)."""
 
     @property
     def bias(self) -> _Array:
-        """The bias (6,), sensor axes, N and N·m; set it to re-tare."""
+        """The bias, shape (6,), N and N·m, sensor axes; set it to re-tare."""
 
     @bias.setter
     def bias(self, bias: _Array) -> None:
-        """The bias (6,), sensor axes, N and N·m; set it to re-tare."""
+        """The bias, shape (6,), N and N·m, sensor axes; set it to re-tare."""
 
     def reset(self) -> None:
         """Forget the filter's state: the next reading passes unfiltered."""

@@ -101,8 +101,9 @@ impl WrenchPipeline {
         Ok(Self { inner })
     }
 
-    /// The wrench the controllers read, (6,), from one ``raw`` reading
-    /// (6,) with the tool at ``base_from_tool`` (3, 3).
+    /// The wrench the controllers read, shape (6,), N and N·m (tool axes,
+    /// about the tool frame's origin), from one ``raw`` reading (6,) with
+    /// the tool at ``base_from_tool`` (3, 3), filtered.
     fn update<'py>(
         &mut self,
         py: Python<'py>,
@@ -114,7 +115,8 @@ impl WrenchPipeline {
         Ok(vector_out(py, &w))
     }
 
-    /// The same without the filter (and without touching it).
+    /// The same wrench, shape (6,), N and N·m, without the filter (and
+    /// without touching its state).
     fn compensate<'py>(
         &self,
         py: Python<'py>,
@@ -126,8 +128,9 @@ impl WrenchPipeline {
         Ok(vector_out(py, &w))
     }
 
-    /// The tool's weight as the sensor reads it (6,), sensor axes about its
-    /// origin, at the tool orientation ``base_from_tool`` (3, 3).
+    /// The tool's weight as the sensor reads it, shape (6,), N and N·m,
+    /// sensor axes about its origin, at the tool orientation
+    /// ``base_from_tool`` (3, 3).
     fn weight<'py>(
         &self,
         py: Python<'py>,
@@ -141,7 +144,7 @@ impl WrenchPipeline {
         ))
     }
 
-    /// The bias (6,), sensor axes, N and N·m; set it to re-tare.
+    /// The bias, shape (6,), N and N·m, sensor axes; set it to re-tare.
     #[getter]
     fn bias<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         vector_out(py, &self.inner.config().bias)
