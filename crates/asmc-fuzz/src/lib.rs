@@ -29,7 +29,9 @@ use std::sync::OnceLock;
 
 use arbitrary::Unstructured;
 use asmc_core::admittance::{Admittance, AdmittanceConfig};
-use asmc_core::asmc::{Asmc, Config, ConfigError, Diagnostics, Fault, Input, Output, Reference};
+use asmc_core::asmc::{
+    Asmc, Config, ConfigError, Diagnostics, Fault, Input, NormalRows, Output, Reference,
+};
 use asmc_core::gains::GainMode;
 use asmc_core::{Chain, ChainError};
 use asmc_mcap::{Level, Recorder, SceneBox, Tick};
@@ -152,6 +154,7 @@ fn edit_asmc(c: &mut Config<7>, u: &mut Unstructured<'_>) {
         28 => c.safety.max_normal_force = value(u, 100.0, 150.0),
         29 => c.safety.frozen_ticks = u32::from(field % 4),
         30 => c.safety.max_active_work = Some(value(u, 1.0, 2.0)),
+        31 if field & 64 == 0 => c.tracking.normal_rows = NormalRows::Masked,
         _ => c.safety.joint_limit_margin = Some(value(u, 0.01, 0.1)),
     }
 }
@@ -201,13 +204,28 @@ fn broken(u: &mut Unstructured<'_>) -> f64 {
 
 /// The inputs of one tick: a plausible contact near `q0` and `pose`, or,
 /// about one tick in ten, the same with one value [`broken`].
-fn input(u: &mut Unstructured<'_>, q0: &SVector<f64, 7>, pose: &Vector6<f64>) -> Input<7> {
+fn input(
+    u: &mut Unstructured<'_>,
+    q0: &SVector<f64, 7>,
+    pose: &Vector6<f64>,
+    air: &mut bool,
+) -> Input<7> {
+    if u.arbitrary::<u8>().unwrap_or(0) >= 250 {
+        *air = !*air; // about every 40 ticks
+    }
     let q = SVector::<f64, 7>::from_fn(|i, _| q0[i] + within(u, -0.3, 0.3));
     let qd = SVector::<f64, 7>::from_fn(|_, _| within(u, -0.2, 0.2));
+    // Now and then the tool is off the surface for a while (Fz about 0:
+    // the ASMC's lost-contact path), else pressing.
+    let fz = if *air {
+        within(u, -0.5, 0.5)
+    } else {
+        within(u, -40.0, -1.0)
+    };
     let wrench = Vector6::new(
         within(u, -15.0, 15.0),
         within(u, -15.0, 15.0),
-        within(u, -40.0, -1.0),
+        fz,
         within(u, -2.0, 2.0),
         within(u, -2.0, 2.0),
         within(u, -2.0, 2.0),
@@ -329,7 +347,7 @@ pub fn asmc_run(data: &[u8]) -> TickStats {
             return stats;
         }
     };
-    let mut since_reset = 0;
+    let (mut since_reset, mut air) = (0, false);
     for _ in 0..200 {
         if u.is_empty() {
             break;
@@ -338,7 +356,7 @@ pub fn asmc_run(data: &[u8]) -> TickStats {
             ctl.reset();
             since_reset = 0;
         }
-        let tick = input(&mut u, &q0, &pose);
+        let tick = input(&mut u, &q0, &pose, &mut air);
         stats.add(check_tick(&ctl.step(&tick)), &mut since_reset);
     }
     stats
@@ -367,7 +385,7 @@ pub fn admittance_run(data: &[u8]) -> TickStats {
             return stats;
         }
     };
-    let mut since_reset = 0;
+    let (mut since_reset, mut air) = (0, false);
     for _ in 0..200 {
         if u.is_empty() {
             break;
@@ -376,7 +394,7 @@ pub fn admittance_run(data: &[u8]) -> TickStats {
             ctl.reset();
             since_reset = 0;
         }
-        let tick = input(&mut u, &q0, &pose);
+        let tick = input(&mut u, &q0, &pose, &mut air);
         stats.add(check_tick(&ctl.step(&tick)), &mut since_reset);
     }
     stats
