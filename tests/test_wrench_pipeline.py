@@ -119,3 +119,31 @@ def test_a_broken_reading_is_a_control_fault():
     with pytest.raises(ValueError, match="base_from_tool: not a rotation"):
         p.update(np.ones(6), np.ones((3, 3)))
     np.testing.assert_array_equal(p.update(np.ones(6), np.eye(3)), first)  # the filter kept its state
+
+
+def test_a_tare_in_the_air_finds_the_sensors_bias_while_the_arm_moves():
+    """MuJoCo's sensor with a bias added: a tare over 25 readings while the
+    arm moves in the air gives the bias back (the tool's weight taken off
+    at each reading's orientation); re-taring in contact is refused."""
+    scene = Scene.build(SceneConfig(preload=-0.05))
+    bias = np.array([0.4, -0.3, 1.2, 0.02, -0.01, 0.004])
+    pipeline, tare = mounted(scene), asmc.Tare(25)
+    found, turn = None, np.array([0.0, 0.0, 0.0, 0.0, 0.15, 0.2, 0.3])  # the wrist turns steadily
+    for _ in range(200):  # the servos reach the speed: no acceleration while taring
+        scene.step(turn)
+    for i in range(25):
+        for _ in range(10):
+            scene.step(turn)
+        found = tare.add(pipeline, load_on_sensor(scene) + bias, tool_rotation(scene))
+        assert (found is None) == (i < 24) and tare.count == (i + 1) % 25
+    np.testing.assert_allclose(found, bias, atol=2e-3)
+    with pytest.raises(ValueError, match="re-taring in contact is refused"):
+        pipeline.retare(found, "contact")
+    with pytest.raises(ValueError, match='phase: expected "approach" or "contact"'):
+        pipeline.retare(found, "lifted")
+    pipeline.retare(found, "approach")
+    np.testing.assert_array_equal(pipeline.bias, found)
+    w = pipeline.compensate(load_on_sensor(scene) + bias, tool_rotation(scene))
+    assert np.abs(w).max() < 5e-3
+    with pytest.raises(ValueError, match="window"):
+        asmc.Tare(0)

@@ -19,6 +19,7 @@ __all__ = [
     "Diagnostics",
     "Kinematics",
     "Recorder",
+    "Tare",
     "VelocityCommand",
     "WrenchPipeline",
     "pseudo_inverse",
@@ -750,6 +751,29 @@ class WrenchPipeline:
 
     def reset(self) -> None:
         """Forget the filter's state: the next reading passes unfiltered."""
+
+    def retare(self, bias: _Array, phase: str) -> None:
+        """Re-tare: take ``bias`` (6,), N and N·m (from a ``Tare``), as the
+        sensor's offset, unless the controller's ``phase`` is
+        ``"contact"``: then ValueError, as the new bias would step the force
+        error and the command (lift off first)."""
+
+@final
+class Tare:
+    """A bias estimate out of contact: the mean, over ``window`` readings, of
+    the raw reading minus the tool's weight at that reading's orientation
+    (the arm may move while taring). ``add(pipeline, raw, base_from_tool)``
+    returns None until the window is full, then the bias (6,), N and N·m,
+    for ``WrenchPipeline.retare``, and starts again."""
+
+    def __new__(cls, window: int) -> Tare: ...
+    def add(self, pipeline: WrenchPipeline, raw: _Array, base_from_tool: _Array) -> _Array | None:
+        """One reading out of contact; the bias, shape (6,), N and N·m, once
+        the window is full, else None."""
+
+    @property
+    def count(self) -> int:
+        """Readings taken in this window so far."""
 
 def wrench_from_base(wrench: _Array, at: _Array, base_from_tool: _Array, tool_origin: _Array) -> _Array:
     """A wrench (6,) given in the base frame about the point ``at`` (3,) —

@@ -57,6 +57,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<recorder::Recorder>()?;
     m.add_class::<command::VelocityCommand>()?;
     m.add_class::<wrench::WrenchPipeline>()?;
+    m.add_class::<wrench::Tare>()?;
     m.add_function(wrap_pyfunction!(wrench::wrench_from_base, m)?)?;
     m.add_function(wrap_pyfunction!(hierarchy::pseudo_inverse, m)?)?;
     m.add_function(wrap_pyfunction!(hierarchy::with_jacobian_error, m)?)?;

@@ -2,7 +2,10 @@
 //! pipeline (`asmc_core::wrench`), from a sensor's raw reading to the
 //! wrench the controllers read.
 
-use asmc_core::wrench::{PipelineConfig, ToolLoad, WrenchPipeline as CorePipeline, from_base};
+use asmc_core::tick::Phase;
+use asmc_core::wrench::{
+    PipelineConfig, Tare as CoreTare, ToolLoad, WrenchPipeline as CorePipeline, from_base,
+};
 use nalgebra::{Rotation3, Vector3, Vector6};
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
@@ -160,6 +163,64 @@ impl WrenchPipeline {
     /// Forget the filter's state: the next reading passes unfiltered.
     fn reset(&mut self) {
         self.inner.reset();
+    }
+
+    /// Re-tare: take ``bias`` (6,), N and N·m (from a ``Tare``), as the
+    /// sensor's offset, unless the controller's ``phase`` is
+    /// ``"contact"``: then ValueError, as the new bias would step the force
+    /// error and the command (lift off first).
+    fn retare(&mut self, bias: &Bound<'_, PyAny>, phase: &str) -> PyResult<()> {
+        let phase = match phase {
+            "contact" => Phase::Contact,
+            "approach" => Phase::Approach,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "phase: expected \"approach\" or \"contact\", got {other:?}"
+                )));
+            }
+        };
+        self.inner
+            .retare(&vector::<6>(bias, "bias")?, phase)
+            .map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+}
+
+/// A bias estimate out of contact: the mean, over ``window`` readings, of
+/// the raw reading minus the tool's weight at that reading's orientation
+/// (the arm may move while taring). ``add(pipeline, raw, base_from_tool)``
+/// returns None until the window is full, then the bias (6,), N and N·m,
+/// for ``WrenchPipeline.retare``, and starts again.
+#[pyclass(module = "asmc._core")]
+pub struct Tare {
+    inner: CoreTare,
+}
+
+#[pymethods]
+impl Tare {
+    #[new]
+    fn new(window: u32) -> PyResult<Self> {
+        let inner = CoreTare::new(window).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Self { inner })
+    }
+
+    /// One reading out of contact; the bias, shape (6,), N and N·m, once
+    /// the window is full, else None.
+    fn add<'py>(
+        &mut self,
+        py: Python<'py>,
+        pipeline: &WrenchPipeline,
+        raw: &Bound<'py, PyAny>,
+        base_from_tool: &Bound<'py, PyAny>,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        let (raw, r) = reading(raw, base_from_tool)?;
+        let bias = self.inner.add(&pipeline.inner, &raw, &r).map_err(fault)?;
+        Ok(bias.map(|b| vector_out(py, &b)))
+    }
+
+    /// Readings taken in this window so far.
+    #[getter]
+    fn count(&self) -> u32 {
+        self.inner.count()
     }
 }
 
