@@ -33,7 +33,7 @@ use asmc_core::asmc::{
     Asmc, Config, ConfigError, Diagnostics, Fault, Input, NormalRows, Output, Reference,
 };
 use asmc_core::gains::GainMode;
-use asmc_core::{Chain, ChainError};
+use asmc_core::{Chain, ChainError, Controller};
 use asmc_mcap::{Level, Recorder, SceneBox, Tick};
 use nalgebra::{Rotation3, SVector, Vector3, Vector6};
 
@@ -338,28 +338,13 @@ pub fn asmc_run(data: &[u8]) -> TickStats {
         edit_asmc(&mut c, &mut u);
     }
     let q0 = Config::sawyer().posture.q0;
-    let pose = home_pose(&q0);
-    let mut stats = TickStats::default();
-    let mut ctl = match Asmc::new(sawyer(), c) {
-        Ok(ctl) => ctl,
+    match Asmc::new(sawyer(), c) {
+        Ok(mut ctl) => ticks(&mut ctl, &mut u, &q0),
         Err(e) => {
             check_config(&e);
-            return stats;
+            TickStats::default()
         }
-    };
-    let (mut since_reset, mut air) = (0, false);
-    for _ in 0..200 {
-        if u.is_empty() {
-            break;
-        }
-        if u.arbitrary().unwrap_or(0u8) == 255 {
-            ctl.reset();
-            since_reset = 0;
-        }
-        let tick = input(&mut u, &q0, &pose, &mut air);
-        stats.add(check_tick(&ctl.step(&tick)), &mut since_reset);
     }
-    stats
 }
 
 /// [`admittance_ticks`]: edited config, then up to 200 ticks.
@@ -376,15 +361,24 @@ pub fn admittance_run(data: &[u8]) -> TickStats {
         edit_admittance(&mut c, &mut u);
     }
     let q0 = c.posture.q0;
-    let pose = home_pose(&q0);
-    let mut stats = TickStats::default();
-    let mut ctl = match Admittance::new(sawyer(), c) {
-        Ok(ctl) => ctl,
+    match Admittance::new(sawyer(), c) {
+        Ok(mut ctl) => ticks(&mut ctl, &mut u, &q0),
         Err(e) => {
             check_config(&e);
-            return stats;
+            TickStats::default()
         }
-    };
+    }
+}
+
+/// Up to 200 ticks of `ctl` from the rest of `u`, its state carried over
+/// (reset now and then), near the home posture `q0`.
+fn ticks<C: Controller<7>>(
+    ctl: &mut C,
+    u: &mut Unstructured<'_>,
+    q0: &SVector<f64, 7>,
+) -> TickStats {
+    let pose = home_pose(q0);
+    let mut stats = TickStats::default();
     let (mut since_reset, mut air) = (0, false);
     for _ in 0..200 {
         if u.is_empty() {
@@ -394,7 +388,7 @@ pub fn admittance_run(data: &[u8]) -> TickStats {
             ctl.reset();
             since_reset = 0;
         }
-        let tick = input(&mut u, &q0, &pose, &mut air);
+        let tick = input(u, q0, &pose, &mut air);
         stats.add(check_tick(&ctl.step(&tick)), &mut since_reset);
     }
     stats
