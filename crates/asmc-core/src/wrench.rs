@@ -218,10 +218,12 @@ impl WrenchPipeline {
         self.set_bias(bias).map_err(|_| TareError::NonFinite)
     }
 
-    /// The tool's weight in sensor axes about the sensor origin at the
-    /// sensor's orientation `ˢR₀`, as the sensor reads it.
-    pub fn weight_in_sensor(&self, sensor_from_base: &Rotation3<f64>) -> Vector6<f64> {
+    /// The tool's weight as the sensor reads it (sensor axes, about the
+    /// sensor origin) with the tool at `base_from_tool` (`⁰Rₙ`):
+    /// `f = m ˢR₀ g`, `τ = c × f`, `ˢR₀ = (⁰Rₙ ᵗRₛ)ᵀ`.
+    pub fn weight(&self, base_from_tool: &Rotation3<f64>) -> Vector6<f64> {
         let l = &self.config.load;
+        let sensor_from_base = (base_from_tool * self.rotation).inverse();
         let f = sensor_from_base * (l.mass * self.config.gravity);
         let t = l.com.cross(&f);
         Vector6::new(f[0], f[1], f[2], t[0], t[1], t[2])
@@ -238,8 +240,7 @@ impl WrenchPipeline {
     ) -> Result<Vector6<f64>, Fault> {
         check_finite(raw.as_slice(), "raw")?;
         check_finite(base_from_tool.matrix().as_slice(), "base_from_tool")?;
-        let sensor_from_base = (base_from_tool * self.rotation).inverse();
-        let w = raw - self.config.bias - self.weight_in_sensor(&sensor_from_base);
+        let w = raw - self.config.bias - self.weight(base_from_tool);
         Ok(self.to_tool(&w))
     }
 
@@ -333,8 +334,7 @@ impl Tare {
     ) -> Result<Option<Vector6<f64>>, Fault> {
         check_finite(raw.as_slice(), "raw")?;
         check_finite(base_from_tool.matrix().as_slice(), "base_from_tool")?;
-        let sensor_from_base = (base_from_tool * pipeline.rotation).inverse();
-        self.sum += raw - pipeline.weight_in_sensor(&sensor_from_base);
+        self.sum += raw - pipeline.weight(base_from_tool);
         self.count += 1;
         if self.count < self.window {
             return Ok(None);

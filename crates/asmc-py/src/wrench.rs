@@ -140,11 +140,7 @@ impl WrenchPipeline {
         base_from_tool: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let r = rotation(base_from_tool, "base_from_tool")?;
-        let mount = Rotation3::from_matrix_unchecked(self.inner.config().mount_rotation);
-        Ok(vector_out(
-            py,
-            &self.inner.weight_in_sensor(&(r * mount).inverse()),
-        ))
+        Ok(vector_out(py, &self.inner.weight(&r)))
     }
 
     /// The bias, shape (6,), N and N·m, sensor axes; set it to re-tare.
