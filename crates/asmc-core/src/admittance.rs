@@ -39,9 +39,9 @@ use crate::hierarchy::{Hierarchy, RowMask, hierarchy_for};
 use crate::jacobian_error::with_jacobian_error;
 use crate::kinematics::{rpy_rate_matrix, rpy_rate_matrix_inverse};
 use crate::posture::Posture;
-use crate::safety::{Fault, Monitor, Safety, check_finite, check_input};
+use crate::safety::{Fault, Monitor, Safety, check_finite, check_state, check_wrench};
 use crate::tick::{Diagnostics, ForceTargets, Input, Output, Phase, wrap_pose_difference};
-use crate::{Chain, Controller, Kinematics};
+use crate::{Chain, Controller, Kinematics, Pose};
 
 /// Parameters of [`Admittance`], SI units; [`AdmittanceConfig::paper`] holds
 /// §7.1.
@@ -217,10 +217,23 @@ impl<const N: usize> Admittance<N> {
     /// `x y z α β γ`, and `residual_level1` its rows z, α, β, x, y; the
     /// sliding-mode fields (`phi`, weights, gains, band) are zero.
     pub fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
+        self.step_with(input, |_| Ok(input.wrench))
+    }
+
+    /// [`Controller::step_with`]: one tick whose wrench `sense` gives from
+    /// this tick's tool pose (`input.wrench` is not read).
+    pub fn step_with(
+        &mut self,
+        input: &Input<N>,
+        sense: impl FnOnce(&Pose) -> Result<Vector6<f64>, Fault>,
+    ) -> Result<Output<N>, Fault> {
         let c = &self.config;
-        check_input(input, &c.safety)?;
+        check_state(input)?;
         self.chain
             .kinematics_into(&input.q, &input.qd, &mut self.kinematics)?;
+        let wrench = sense(&self.kinematics.pose)?;
+        check_wrench(&wrench, &c.safety)?;
+        let input = &Input { wrench, ..*input };
         let k = &self.kinematics;
         let monitor = self
             .monitor

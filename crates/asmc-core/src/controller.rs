@@ -38,10 +38,12 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use crate::Chain;
+use nalgebra::Vector6;
+
 use crate::error::ConfigError;
-use crate::safety::{Fault, Safety};
+use crate::safety::{Fault, Safety, check_state};
 use crate::tick::{ForceTargets, Input, Output, Phase};
+use crate::{Chain, Pose};
 
 /// A force controller for an arm of `N` joints: built from a chain and a
 /// validated config, then one [`step`](Controller::step) every
@@ -62,6 +64,24 @@ pub trait Controller<const N: usize>: Sized {
     /// On a [`Fault`] the controller's state is left as it was before the
     /// call, and the caller must stop the arm.
     fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault>;
+
+    /// One tick whose wrench depends on where the tool is: `sense` gets
+    /// this tick's tool pose (of `input.q`) and gives the wrench (crate
+    /// conventions; `input.wrench` is not read). A driver's
+    /// [`WrenchPipeline`](crate::wrench::WrenchPipeline) needs the tool's
+    /// orientation to take the tool's weight out; this hands it the pose
+    /// the tick computes anyway. An error from `sense` is the tick's fault.
+    ///
+    /// The default computes the pose once more; this crate's controllers
+    /// reuse their tick's kinematics.
+    fn step_with<F>(&mut self, input: &Input<N>, sense: F) -> Result<Output<N>, Fault>
+    where
+        F: FnOnce(&Pose) -> Result<Vector6<f64>, Fault>,
+    {
+        check_state(input)?;
+        let wrench = sense(&self.chain().pose(&input.q)?)?;
+        self.step(&Input { wrench, ..*input })
+    }
 
     /// Start over: every history forgotten, adapted gains back to their
     /// initial values, the phase back to the first.
@@ -100,6 +120,12 @@ macro_rules! controller_basics {
         }
         fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
             $controller::step(self, input)
+        }
+        fn step_with<F>(&mut self, input: &Input<N>, sense: F) -> Result<Output<N>, Fault>
+        where
+            F: FnOnce(&$crate::Pose) -> Result<nalgebra::Vector6<f64>, Fault>,
+        {
+            $controller::step_with(self, input, sense)
         }
         fn reset(&mut self) {
             $controller::reset(self);

@@ -85,6 +85,7 @@ pub mod asmc;
 pub mod command;
 pub mod constraints;
 mod controller;
+pub mod driver;
 mod error;
 mod finite;
 pub mod gains;

@@ -262,12 +262,20 @@ impl WrenchPipeline {
         base_from_tool: &Rotation3<f64>,
     ) -> Result<Vector6<f64>, Fault> {
         let x = self.compensate(raw, base_from_tool)?;
+        Ok(self.filter(&x))
+    }
+
+    /// Step 4 alone: the low-pass of a wrench already in tool axes (e.g.
+    /// one from [`from_base`]); the first one passes unfiltered.
+    pub fn filter(&mut self, x: &Vector6<f64>) -> Vector6<f64> {
         let y = match self.filtered {
-            Some(y) => y + self.alpha * (x - y),
-            None => x,
+            // Without a filter the wrench passes exactly (y + 1·(x − y)
+            // would round).
+            Some(y) if self.config.cutoff_hz.is_some() => y + self.alpha * (x - y),
+            _ => *x,
         };
         self.filtered = Some(y);
-        Ok(y)
+        y
     }
 }
 

@@ -109,3 +109,53 @@ fn the_wrench_pipeline_does_not_allocate() {
     assert_eq!(n, 0, "an error allocated");
     assert!(e.is_err());
 }
+
+#[test]
+fn the_drivers_tick_does_not_allocate() {
+    use asmc_core::asmc::{Asmc, Config};
+    use asmc_core::command::CommandLimits;
+    use asmc_core::driver::{Driver, DriverConfig, Reading, Status, WrenchReading};
+    use asmc_core::wrench::{PipelineConfig, ToolLoad};
+    use nalgebra::{Vector3, Vector6};
+    let chain = common::sawyer();
+    let config = Config::sawyer();
+    let pipeline = PipelineConfig {
+        cutoff_hz: Some(10.0),
+        load: ToolLoad {
+            mass: 0.3,
+            com: Vector3::new(0.0, 0.01, 0.03),
+        },
+        ..PipelineConfig::default()
+    };
+    let limits = CommandLimits::from_chain(&chain, SVector::repeat(8.0), None);
+    let mut dc = DriverConfig::new(limits, pipeline, config.ts);
+    dc.tare_ticks = 2;
+    let (q, pose) = (config.posture.q0, chain.pose(&config.posture.q0).unwrap());
+    let ctl = Asmc::new(chain, config).unwrap();
+    let mut driver = Driver::new(ctl, dc).unwrap();
+    let raw = Vector6::new(0.1, -0.2, -2.0, 0.01, -0.02, 0.0);
+    let mut reading = Reading::new(
+        q,
+        SVector::zeros(),
+        WrenchReading::Sensor(raw),
+        pose.to_vector(),
+    );
+    // The tare's two ticks, then the controller's, then a stale state.
+    let mut statuses = Vec::with_capacity(8);
+    for age in [0.0, 0.0, 0.0, 0.0, 1.0, 1.0] {
+        reading.state_age = age;
+        let (n, t) = allocations_in(|| driver.tick(&reading));
+        assert_eq!(n, 0, "a driver tick allocated ({:?})", t.status);
+        statuses.push(t.status);
+    }
+    assert_eq!(
+        statuses[..4],
+        [
+            Status::Taring,
+            Status::Taring,
+            Status::Running,
+            Status::Running
+        ]
+    );
+    assert!(matches!(statuses[5], Status::Stopped(_)));
+}

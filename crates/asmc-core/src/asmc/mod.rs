@@ -43,9 +43,9 @@ use crate::controller::controller_basics;
 use crate::gains::{AdaptiveWeight, ConstraintKind, GainMode, reaching_floor, sign};
 use crate::hierarchy::{Hierarchy, RowMask, hierarchy_for};
 use crate::jacobian_error::with_jacobian_error;
-use crate::safety::{Monitor, check_finite, check_input};
+use crate::safety::{Monitor, check_finite, check_state, check_wrench};
 use crate::tick::{ForceTargets, wrap_pose_difference};
-use crate::{Chain, Controller, Kinematics};
+use crate::{Chain, Controller, Kinematics, Pose};
 
 /// What is kept between ticks.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -154,13 +154,28 @@ impl<const N: usize> Asmc<N> {
     /// One tick: `q̈c` from the state, the wrench and the reference. On a
     /// [`Fault`] the internal state is left as it was before the call.
     pub fn step(&mut self, input: &Input<N>) -> Result<Output<N>, Fault> {
+        self.step_with(input, |_| Ok(input.wrench))
+    }
+
+    /// [`Controller::step_with`]: one tick whose wrench `sense` gives from
+    /// this tick's tool pose (`input.wrench` is not read).
+    pub fn step_with(
+        &mut self,
+        input: &Input<N>,
+        sense: impl FnOnce(&Pose) -> Result<Vector6<f64>, Fault>,
+    ) -> Result<Output<N>, Fault> {
         let c = &self.config;
-        check_input(input, &c.safety)?;
-        let f = input.wrench;
+        check_state(input)?;
 
         // Kinematics (lines 2–3), with the Jacobian error of (45) if asked.
         // (J̇ q̇ is not used by the ASMC: level 2 is eq. (37) as printed.)
         self.chain.jacobians_into(&input.q, &mut self.kinematics)?;
+        let f = sense(&self.kinematics.pose)?;
+        check_wrench(&f, &c.safety)?;
+        let input = &Input {
+            wrench: f,
+            ..*input
+        };
         let k = &self.kinematics;
         let monitor = self
             .monitor

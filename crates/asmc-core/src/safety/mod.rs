@@ -13,6 +13,8 @@ pub(crate) use monitor::Monitor;
 
 use crate::error::{ConfigError, check, non_negative, positive};
 use crate::finite::first_non_finite;
+use nalgebra::Vector6;
+
 use crate::tick::{Input, Reference};
 
 /// Where the controller stops the arm, and what it checks its inputs for
@@ -113,11 +115,11 @@ impl Safety {
     }
 }
 
-/// Finite inputs, forces and torques within the safety limits, no pull.
-pub(crate) fn check_input<const N: usize>(input: &Input<N>, safety: &Safety) -> Result<(), Fault> {
+/// The joint state and the reference of `input` finite (its wrench is
+/// [`check_wrench`]'s).
+pub(crate) fn check_state<const N: usize>(input: &Input<N>) -> Result<(), Fault> {
     check_finite(input.q.as_slice(), "q")?;
     check_finite(input.qd.as_slice(), "qd")?;
-    check_finite(input.wrench.as_slice(), "wrench")?;
     match &input.reference {
         Reference::Pose(p) => check_finite(p.as_slice(), "reference")?,
         Reference::Trajectory {
@@ -130,7 +132,13 @@ pub(crate) fn check_input<const N: usize>(input: &Input<N>, safety: &Safety) -> 
             }
         }
     }
-    let f = &input.wrench;
+    Ok(())
+}
+
+/// The wrench finite, its forces and torques within the safety limits, no
+/// pull.
+pub(crate) fn check_wrench(f: &Vector6<f64>, safety: &Safety) -> Result<(), Fault> {
+    check_finite(f.as_slice(), "wrench")?;
     let (lateral, torque) = (safety.max_lateral_force, safety.max_torque);
     let limits = [
         lateral,

@@ -4,6 +4,7 @@
 pub mod counting_alloc;
 pub mod plant;
 pub mod random;
+pub mod sensor;
 
 use asmc_core::Chain;
 
