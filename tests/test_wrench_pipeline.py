@@ -13,27 +13,18 @@ import pytest
 
 import asmc
 from asmc.sim import ForceTorqueSensor, Scene, SceneConfig
+from asmc.sim.sensor import load_on_sensor as sensor_load
+from asmc.sim.sensor import pipeline_for
 
 
 def mounted(scene: Scene, **extra) -> asmc.WrenchPipeline:
     """A pipeline for the scene's sensor and tool, from MuJoCo's model."""
-    m, d = scene.model, scene.data
-    site, tip = scene.ids["ft"], scene.ids["tool_tip"]
-    rs, ps = d.site_xmat[site].reshape(3, 3), d.site_xpos[site]
-    rt, pt = d.site_xmat[tip].reshape(3, 3), d.site_xpos[tip]
-    return asmc.WrenchPipeline(
-        mount_rotation=rt.T @ rs,
-        mount_translation=rt.T @ (ps - pt),
-        mass=float(m.body_subtreemass[scene.ids["tool"]]),
-        com=rs.T @ (d.subtree_com[scene.ids["tool"]] - ps),
-        gravity=m.opt.gravity.copy(),
-        **extra,
-    )
+    return pipeline_for(scene, **extra)
 
 
 def load_on_sensor(scene: Scene) -> np.ndarray:
     """The raw reading: MuJoCo's flange-on-tool wrench, negated."""
-    return -scene.data.sensordata[:6].copy()
+    return sensor_load(scene.data.sensordata)
 
 
 def tool_rotation(scene: Scene) -> np.ndarray:

@@ -1,7 +1,7 @@
 """Type stubs of the extension module ``asmc._core`` (hand-written, checked by
 ``python -m mypy.stubtest asmc``)."""
 
-from typing import Any, final
+from typing import Any, Literal, final
 
 import numpy as np
 import numpy.typing as npt
@@ -17,6 +17,7 @@ __all__ = [
     "ChainError",
     "ControlFault",
     "Diagnostics",
+    "Driver",
     "Kinematics",
     "Recorder",
     "Tare",
@@ -99,6 +100,114 @@ class Chain:
     def kinematics(self, q: _Array, qd: _Array | None = None) -> Kinematics:
         """Pose, Jacobians and J̇q̇ (eqs. 1–4) at joint positions ``q`` (n,),
         rad, and velocities ``qd`` (n,), rad/s (zeros if omitted)."""
+
+@final
+class Driver:
+    """What every robot driver does each cycle, in one object: ``tick`` takes
+    the joint state and the wrench with their ages (s, on the driver's own
+    clock) and returns ``(command, diagnostics)``, the joint velocity
+    command (n,) rad/s to send. Each tick: a state or wrench older than
+    ``max_state_age`` / ``max_wrench_age`` (default two control periods),
+    or with a negative or NaN age, stops the arm; a tare under way
+    (``tare_ticks`` at the start, or ``tare``) holds the arm at rest while
+    it reads the bias; the wrench goes through ``pipeline`` (a copy of it:
+    bias, the tool's weight at this tick's orientation, sensor → tool frame,
+    low-pass; None: the reading is already the tool wrench); the
+    controller (a copy of ``controller``) steps; its q̈c is integrated into
+    the command within the limits of ``command`` (an
+    ``asmc.VelocityCommand``, copied with its current command). On any stop
+    (a ControlFault's cause, a stale stream, ``stop()``) the command ramps
+    to rest within the same limits and stays there until ``restart()``:
+    ``tick`` itself never raises on what it reads, ``status`` and
+    ``stop_reason`` say why. Raises ValueError naming a bad argument."""
+
+    def __new__(
+        cls,
+        controller: Asmc | Admittance,
+        command: VelocityCommand,
+        pipeline: WrenchPipeline | None = None,
+        max_state_age: float | None = None,
+        max_wrench_age: float | None = None,
+        tare_ticks: int = 0,
+    ) -> Driver: ...
+    def tick(
+        self,
+        q: _Array,
+        qd: _Array,
+        wrench: _Array,
+        reference: _Array,
+        state_age: float = 0.0,
+        wrench_age: float = 0.0,
+        wrench_at: _Array | None = None,
+        reference_velocity: _Array | None = None,
+        reference_acceleration: _Array | None = None,
+    ) -> tuple[_Array, Diagnostics | None]:
+        """One cycle: ``(command, diagnostics)``, ``command`` (n,) rad/s the
+        joint velocities to send, ``diagnostics`` the controller's tick
+        (``Diagnostics``; its ``wrench`` is the one the controller read) or
+        None when it did not run (taring, stopping, stopped: see
+        ``status``).
+
+        ``q`` (n,) rad, ``qd`` (n,) rad/s, ``state_age`` s: the joint state
+        and how old it is. ``wrench`` (6,) N and N·m, ``wrench_age`` s: the
+        sensor's raw reading (sensor axes, about its origin, the tool's
+        weight and bias in it), or with ``wrench_at`` (3,) m given, the
+        environment's wrench on the robot in the base frame about that point
+        (a Franka's or UR's estimate: moved to the tool frame and low-passed
+        only). ``reference`` (6,) and the optional ``reference_velocity``,
+        ``reference_acceleration``: as ``Asmc.step``."""
+
+    @property
+    def status(self) -> Literal["taring", "running", "stopping", "stopped"]:
+        """``"taring"``, ``"running"``, ``"stopping"`` (ramping to rest) or
+        ``"stopped"`` (at rest, until ``restart``): what the next ``tick``
+        does (after a tare's last reading, ``"running"``)."""
+
+    @property
+    def stop_reason(self) -> str | None:
+        """Why the arm is stopped (the fault's message), or None."""
+
+    def stop(self) -> None:
+        """Stop the arm: from the next tick the command ramps to rest."""
+
+    def restart(self) -> None:
+        """After a stop, once at rest: clear it and start the controller over.
+        ValueError while the command is still ramping down."""
+
+    def tare(self, ticks: int) -> None:
+        """Tare over the next ``ticks`` readings, the arm held at rest, then
+        start the controller over. ValueError in contact (re-taring there
+        would step the command; lift off first)."""
+
+    def hold(self, qd: _Array) -> None:
+        """Start from the velocity command the arm holds now, ``qd`` (n,)
+        rad/s."""
+
+    @property
+    def command(self) -> _Array:
+        """The current joint velocity command, shape (n,), rad/s."""
+
+    @property
+    def bias(self) -> _Array:
+        """The pipeline's bias, shape (6,), N and N·m, sensor axes (after a
+        tare, the tare's)."""
+
+    def compensate(self, raw: _Array, q: _Array) -> _Array:
+        """The wrench the controller would read from ``raw`` (6,) with the
+        tool at ``q`` (n,), shape (6,), N and N·m, without the filter: the
+        pipeline's ``compensate``."""
+
+    @property
+    def phase(self) -> Literal["approach", "contact"]:
+        """The controller's phase: ``"approach"`` or ``"contact"``."""
+
+    @property
+    def ts(self) -> float:
+        """The control period ts, s: call ``tick`` this often."""
+
+    @property
+    def dof(self) -> int:
+        """Joint count n."""
 
 @final
 class Kinematics:

@@ -326,7 +326,11 @@ impl<C: Controller<N>, const N: usize> Driver<C, N> {
         let wrench = &mut None;
         let out = self.controller.step_with(&input, |pose| {
             let w = match &reading.wrench {
-                WrenchReading::Sensor(raw) => pipeline.update(raw, &pose.rotation)?,
+                WrenchReading::Sensor(raw) => {
+                    // Named as the driver's caller knows it.
+                    check_finite(raw.as_slice(), "wrench")?;
+                    pipeline.update(raw, &pose.rotation)?
+                }
                 WrenchReading::Base { wrench, at } => {
                     check_finite(wrench.as_slice(), "wrench")?;
                     check_finite(at.as_slice(), "wrench_point")?;
@@ -401,6 +405,17 @@ impl<C: Controller<N>, const N: usize> Driver<C, N> {
     /// The velocity command.
     pub fn command(&self) -> &VelocityCommand<N> {
         &self.command
+    }
+
+    /// Where the driver is: what the next [`tick`](Driver::tick) starts
+    /// from (a stop not yet ramped down is [`Status::Stopping`]).
+    pub fn status(&self) -> Status {
+        match (self.stop, &self.tare) {
+            (Some(stop), _) if self.command.at_rest() => Status::Stopped(stop),
+            (Some(stop), _) => Status::Stopping(stop),
+            (None, Some(_)) => Status::Taring,
+            (None, None) => Status::Running,
+        }
     }
 
     /// Why the arm is stopped, if it is.

@@ -357,7 +357,7 @@ fn a_nan_anywhere_is_a_controlled_stop() {
     let cases: [(&str, Spoil); 4] = [
         ("q", |r| r.q[3] = f64::NAN),
         ("qd", |r| r.qd[0] = f64::INFINITY),
-        ("raw", |r| {
+        ("wrench", |r| {
             r.wrench = WrenchReading::Sensor(Vector6::repeat(f64::NAN))
         }),
         ("wrench", |r| {

@@ -40,7 +40,7 @@ fn per_joint<const N: usize>(v: &Bound<'_, PyAny>, name: &str) -> PyResult<SVect
 /// and ControlFault on a NaN or infinite ``qdd`` or ``qd``.
 #[pyclass(module = "asmc._core")]
 pub struct VelocityCommand {
-    inner: AnyCommand,
+    pub(crate) inner: AnyCommand,
 }
 
 #[pymethods]

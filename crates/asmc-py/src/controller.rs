@@ -44,7 +44,7 @@ pub(crate) fn fault(f: Fault) -> PyErr {
     ControlFault::new_err(f.to_string())
 }
 
-fn phase_name(p: Phase) -> &'static str {
+pub(crate) fn phase_name(p: Phase) -> &'static str {
     match p {
         Phase::Approach => "approach",
         Phase::Contact => "contact",
@@ -212,7 +212,7 @@ impl Diagnostics {
 }
 
 /// The input of a tick from its Python arguments.
-fn input<const N: usize>(
+pub(crate) fn input<const N: usize>(
     q: &Bound<'_, PyAny>,
     qd: &Bound<'_, PyAny>,
     wrench: &Bound<'_, PyAny>,
@@ -272,7 +272,7 @@ macro_rules! controller_class {
         $(#[$doc])*
         #[pyclass(module = "asmc._core")]
         pub struct $name {
-            inner: $any,
+            pub(crate) inner: $any,
         }
 
         #[pymethods]

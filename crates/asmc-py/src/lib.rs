@@ -13,6 +13,7 @@ mod command;
 mod config;
 mod controller;
 mod dof;
+mod driver;
 mod hierarchy;
 mod recorder;
 mod wrench;
@@ -56,6 +57,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<config::AdmittanceConfig>()?;
     m.add_class::<recorder::Recorder>()?;
     m.add_class::<command::VelocityCommand>()?;
+    m.add_class::<driver::Driver>()?;
     m.add_class::<wrench::WrenchPipeline>()?;
     m.add_class::<wrench::Tare>()?;
     m.add_function(wrap_pyfunction!(wrench::wrench_from_base, m)?)?;

@@ -55,7 +55,7 @@ fn reading(
 /// infinite reading or pose (the filter keeps its state).
 #[pyclass(module = "asmc._core")]
 pub struct WrenchPipeline {
-    inner: CorePipeline,
+    pub(crate) inner: CorePipeline,
 }
 
 #[pymethods]

@@ -57,8 +57,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+import asmc
+
 if TYPE_CHECKING:
-    import asmc
     from asmc.sim.scene import Scene
     from asmc.sim.sensor import ForceTorqueSensor
 
@@ -148,6 +149,13 @@ class Delay:
     def exact(self) -> bool:
         """True when reading gives the newest value (no lag, no hold)."""
         return self.lag == 0 and self.hold == 1
+
+    def age(self) -> int:
+        """How many steps old the value :meth:`read` gives is (0 before any
+        push, and when exact)."""
+        if self._ring is None:
+            return 0
+        return self._newest - max((self._newest - self.lag) // self.hold * self.hold, 0)
 
     def push(self, rows: np.ndarray) -> None:
         """The values of the steps just run, oldest first (steps × width)."""
@@ -249,6 +257,38 @@ class Loop:
         if not self.integrated:
             self.command.hold(np.asarray(qd, dtype=float))
         return self.command.update(np.asarray(qdd, dtype=float))
+
+    def driver(self, controller: asmc.Asmc | asmc.Admittance) -> asmc.Driver:
+        """The driver's tick (:class:`asmc.Driver`) around `controller` with
+        this loop's velocity command (a copy). The sensor reports in the tool
+        frame already (no pipeline). Its stale-stream limits are the
+        driver's defaults (two ticks), or the loop's own latencies plus a
+        tick where a scenario studies longer ones: the simulated delays are
+        the experiment, not a fault."""
+        ts, dt = controller.ts, self.scene.config.timestep
+        worst = self.config.state_latency + (1.0 / self.config.state_rate_hz if self.config.state_rate_hz else dt)
+        return asmc.Driver(
+            controller,
+            self.command,
+            max_state_age=max(2.0 * ts, worst + ts),
+            max_wrench_age=max(2.0 * ts, self.config.sensor_latency + ts),
+        )
+
+    def drive(
+        self, driver: asmc.Driver, q: np.ndarray, qd: np.ndarray, wrench: np.ndarray, reference: np.ndarray
+    ) -> tuple[np.ndarray, asmc.Diagnostics | None]:
+        """One tick of `driver` on what the controller reads now, with the
+        ages of the state and the wrench; ``(command, diagnostics)`` as
+        :meth:`asmc.Driver.tick` (diagnostics None once it stopped: its
+        ``stop_reason`` says why). From the state (``velocity_command =
+        "from-state"``) the command restarts from the `qd` read each tick
+        (:meth:`velocity_command`)."""
+        if not self.integrated:
+            driver.hold(qd)
+        dt = self.scene.config.timestep
+        return driver.tick(
+            q, qd, wrench, reference, state_age=self.joints.age() * dt, wrench_age=self.wrenches.age() * dt
+        )
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """q, q̇ as the controller reads them now."""

@@ -130,6 +130,7 @@ def run(
     p0 = chain.kinematics(scene.q).pose_vector
     reference = reference_path(s.reference, p0)
     loop = Loop(scene, steps, w, parts.loop)
+    driver = loop.driver(ctl)
     tr = Traces(
         t=ts * np.arange(ticks),
         wrench=np.zeros((ticks, 6)),
@@ -172,14 +173,13 @@ def run(
             p_ref = reference(t)
             if faulty:
                 w = faulty.read(t, w)  # what the controller reads (the physics is untouched)
-            try:
-                qdd, diag = ctl.step(q, qd, w, p_ref)
-            except asmc.ControlFault as e:  # a refused tick (a NaN input among them)
+            command, diag = loop.drive(driver, q, qd, w, p_ref)
+            if diag is None:  # a refused tick (a NaN input among them): the arm stops
+                e = driver.stop_reason
                 tr.faults.append(f"t = {t:.2f} s: {e}")
                 if rec:
                     rec.log(t, "error", f"fault, arm stopped: {e}")
                 break
-            command = loop.velocity_command(qd, qdd)
             if rec:
                 rec.record(t, diag, command)
                 while events and events[0][0] <= t:

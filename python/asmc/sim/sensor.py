@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+import asmc
 from asmc.sim.scene import Scene
 
 
@@ -163,3 +164,31 @@ def _sensor_map(scene: Scene) -> np.ndarray:
     t_site = np.hstack([np.zeros((3, 3)), -np.eye(3), -cross(c) @ weight])
     t_tip = t_site - cross(p) @ f_map
     return np.vstack([f_map, t_tip])
+
+
+def load_on_sensor(sensordata: np.ndarray) -> np.ndarray:
+    """What a real wrist sensor reads from rows of the scene's sensor data:
+    the load on its tool side (MuJoCo's flange-on-tool wrench, negated), in
+    sensor axes about its origin, the tool's weight in it (rows × 6, N and
+    N·m)."""
+    return -np.asarray(sensordata)[..., :6]
+
+
+def pipeline_for(scene: Scene, **extra) -> asmc.WrenchPipeline:
+    """The :class:`asmc.WrenchPipeline` of the scene's sensor, from MuJoCo's
+    model at the current pose: the mount (sensor site → tool tip), the mass
+    and centre of mass of everything below the sensor (tool and pad),
+    gravity; `extra` goes to the pipeline (``bias``, ``cutoff_hz``, ``ts``).
+    What a perfect calibration would give."""
+    m, d = scene.model, scene.data
+    site, tip = scene.ids["ft"], scene.ids["tool_tip"]
+    rs, ps = d.site_xmat[site].reshape(3, 3), d.site_xpos[site]
+    rt, pt = d.site_xmat[tip].reshape(3, 3), d.site_xpos[tip]
+    return asmc.WrenchPipeline(
+        mount_rotation=rt.T @ rs,
+        mount_translation=rt.T @ (ps - pt),
+        mass=float(m.body_subtreemass[scene.ids["tool"]]),
+        com=rs.T @ (d.subtree_com[scene.ids["tool"]] - ps),
+        gravity=m.opt.gravity.copy(),
+        **extra,
+    )
