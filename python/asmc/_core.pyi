@@ -13,6 +13,7 @@ __all__ = [
     "Asmc",
     "AsmcConfig",
     "AsmcError",
+    "Calibration",
     "Chain",
     "ChainError",
     "ControlFault",
@@ -37,6 +38,36 @@ class ControlFault(AsmcError):
 
 class ChainError(AsmcError):
     """A kinematic chain could not be built from the URDF."""
+
+@final
+class Calibration:
+    """The calibration of a wrist sensor's tool from static poses out of
+    contact: ``add(raw, base_from_sensor)`` once per pose (the sensor's raw
+    reading (6,), N and N·m, sensor axes — best a mean over the pose's
+    stillness — and the sensor's orientation ⁰Rₛ (3, 3)), then ``solve()``
+    for the tool's mass, centre of mass and the sensor's bias by linear least
+    squares (f = m u + b_f, τ = c × m u + b_τ, u gravity in sensor axes).
+    ``gravity`` (3,) m/s², base frame (default [0, 0, −9.80665]). Raises
+    ValueError on a bad argument and ControlFault on a NaN reading."""
+
+    def __new__(cls, gravity: _Array | None = None) -> Calibration: ...
+    def add(self, raw: _Array, base_from_sensor: _Array) -> None:
+        """One static pose: the raw reading ``raw`` (6,) with the sensor at
+        ``base_from_sensor`` (3, 3)."""
+
+    @property
+    def poses(self) -> int:
+        """Poses added so far."""
+
+    def solve(self) -> dict[str, Any]:
+        """The estimate, a dict: ``mass`` (kg), ``com`` (3,) m in the sensor
+        frame, ``bias`` (6,) N and N·m in sensor axes (for
+        ``WrenchPipeline``), ``residual_force`` (N) and ``residual_torque``
+        (N·m), the RMS misfits, ``excitation`` (0–1, how well the poses
+        excite every parameter), ``weakest`` (the parameter least seen) and
+        ``poses``. Warns (UserWarning) when the poses barely excite a
+        parameter; ValueError with fewer than 2 poses or poses that cannot
+        separate the parameters (e.g. turns about the vertical only)."""
 
 @final
 class Chain:

@@ -82,6 +82,7 @@ extern crate std;
 
 pub mod admittance;
 pub mod asmc;
+pub mod calibration;
 pub mod command;
 pub mod constraints;
 mod controller;

@@ -159,3 +159,21 @@ fn the_drivers_tick_does_not_allocate() {
     );
     assert!(matches!(statuses[5], Status::Stopped(_)));
 }
+
+#[test]
+fn a_tool_calibration_does_not_allocate() {
+    use asmc_core::calibration::Calibration;
+    use nalgebra::{Rotation3, Vector3, Vector6};
+    let mut cal = Calibration::new(Vector3::new(0.0, 0.0, -9.81));
+    let (n, _) = allocations_in(|| {
+        for k in 0..8 {
+            let r = Rotation3::from_euler_angles(0.7 * f64::from(k), 0.3 * f64::from(k % 3), 0.1);
+            let raw = Vector6::new(0.1, 0.2, 0.3 + f64::from(k), 0.0, 0.01, 0.0);
+            cal.add(&raw, &r).unwrap();
+        }
+    });
+    assert_eq!(n, 0, "add allocated");
+    let (n, est) = allocations_in(|| cal.solve());
+    assert_eq!(n, 0, "solve allocated");
+    assert!(est.is_ok());
+}

@@ -8,6 +8,7 @@
 //! time (`dof`).
 
 mod arrays;
+mod calibration;
 mod chain;
 mod command;
 mod config;
@@ -60,6 +61,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<driver::Driver>()?;
     m.add_class::<wrench::WrenchPipeline>()?;
     m.add_class::<wrench::Tare>()?;
+    m.add_class::<calibration::Calibration>()?;
     m.add_function(wrap_pyfunction!(wrench::wrench_from_base, m)?)?;
     m.add_function(wrap_pyfunction!(hierarchy::pseudo_inverse, m)?)?;
     m.add_function(wrap_pyfunction!(hierarchy::with_jacobian_error, m)?)?;

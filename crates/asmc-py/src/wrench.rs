@@ -16,7 +16,7 @@ use crate::controller::fault;
 
 /// A rotation from Python: a (3, 3) float64 array, orthonormal with
 /// determinant +1 (to 1e-6), else ValueError naming `name`.
-fn rotation(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Rotation3<f64>> {
+pub(crate) fn rotation(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Rotation3<f64>> {
     let m = matrix::<3, 3>(obj, name)?;
     let off = (m.transpose() * m - nalgebra::Matrix3::identity()).amax();
     if off > 1e-6 || m.determinant() <= 0.0 {

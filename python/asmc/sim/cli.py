@@ -80,6 +80,14 @@ def main(argv: list[str] | None = None) -> int:
     ren.add_argument("--to", dest="end", type=float, default=None, metavar="T", help="end, s of log time")
     lay = sub.add_parser("layout", help="write the Foxglove layout for the recorded runs")
     lay.add_argument("-o", "--out", default="asmc.layout.json", help="the file (default: asmc.layout.json)")
+    cal = sub.add_parser(
+        "calibrate",
+        help="calibrate the tool (mass, centre of mass, sensor bias) from static poses; estimate against truth",
+    )
+    cal.add_argument("--robot", default="sawyer", help="the arm (default: sawyer; see asmc.sim.arms)")
+    cal.add_argument("--noise", type=float, default=0.0, help="sensor noise, N and N·m per physics step (default 0)")
+    cal.add_argument("--average", type=float, default=None, metavar="S", help="readings averaged per pose, s")
+    cal.add_argument("--seed", type=int, default=0, help="seed of the noise (default 0)")
     report = sub.add_parser("report", help="metrics of a recorded run")
     report.add_argument("mcap", help="a run's MCAP log")
     report.add_argument("--json", action="store_true", help="print the metrics as JSON")
@@ -108,6 +116,8 @@ def main(argv: list[str] | None = None) -> int:
             return _reproduce(args)
         if args.command == "render":
             return _render(args.mcap, args.out, args.fps, args.size, args.start, args.end)
+        if args.command == "calibrate":
+            return _calibrate(args)
         if args.command == "layout":
             from asmc.sim.layout import write
 
@@ -117,6 +127,24 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as e:
         print(f"asmc-sim: {e}", file=sys.stderr)
         return 2
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    from asmc.sim import arms
+    from asmc.sim.calibrate import AVERAGE, GOALS, calibrate
+
+    if args.robot not in arms.names():
+        print(f"asmc-sim: unknown robot {args.robot!r}; one of {', '.join(arms.names())}", file=sys.stderr)
+        return 2
+    result = calibrate(args.robot, noise=args.noise, seed=args.seed, average=args.average or AVERAGE)
+    print(f"tool calibration on the simulated {args.robot}:")
+    print(result.table())
+    ok = result.within_goals()
+    goals = (
+        f"mass {100 * GOALS['mass']:g} %, centre of mass {1e3 * GOALS['com']:g} mm, force bias {GOALS['bias_force']} N"
+    )
+    print(("within" if ok else "NOT within") + f" the goals ({goals})")
+    return 0 if ok else 1
 
 
 def _video_options(p: argparse.ArgumentParser) -> None:
