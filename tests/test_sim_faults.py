@@ -27,13 +27,12 @@ EXPECTED = {
     "fault-flip-fx": (
         "stopped",
         "along tool x (limit 1 J): a passive surface cannot; check the sign of Fx",
-        (19.7, 21.7),
+        (23.3, 25.3),  # measured 24.26 (the raw stream's flip, 0.4.0)
     ),
-    "fault-flip-tx": (
-        "stopped",
-        "about tool x (limit 0.1 J): a passive surface cannot; check the sign of Falpha",
-        (12.0, 14.0),
-    ),
+    # The raw τx's flip couples 0.02 m · Fy into Fα: the tool tips off and
+    # the joint-limit check stops it (docs/safety.md: a gap of the
+    # active-work check).
+    "fault-flip-tx": ("stopped", "joint 3 at", (18.5, 20.5)),  # measured 19.52
     "fault-obstacle-slam": ("stopped", "Fz = -", (10.0, 10.6)),  # measured 10.38, −267 N beyond 100 N
     "fault-joint-limit": ("stopped", "joint 6 at", (0.64, 2.64)),  # measured 1.64
     "fault-out-of-reach": ("stopped", "joint 5 at", (14.5, 16.5)),  # measured 15.50
@@ -99,18 +98,19 @@ def test_a_drifting_bias_is_held_in_the_reading_and_moves_the_true_force(runs):
     assert (tr.true_wrench[late, 2] - tr.wrench[late, 2]).mean() == pytest.approx(-2.0, abs=0.3)
 
 
-@pytest.mark.parametrize(("name", "lateral"), [("fault-flip-fx", 6.5), ("fault-flip-tx", 10.5)])
-def test_while_a_flipped_axis_goes_undetected_the_contact_forces_stay_bounded(runs, name, lateral):
+@pytest.mark.parametrize(("name", "lateral", "pressing"), [("fault-flip-fx", 6.5, 21.5), ("fault-flip-tx", 18.5, 20.0)])
+def test_while_a_flipped_axis_goes_undetected_the_contact_forces_stay_bounded(runs, name, lateral, pressing):
     """From the flip (10 s) to the stop the controller pushes the wrong way
-    on one axis; the true lateral force stays within what was measured
-    (5.9 N for Fx, 10.1 N for Tα; 0.4.0) and under Fmax (15 N), the
-    torques within 0.4 N·m, and the tool never presses harder than 20 N."""
+    on one axis; the true forces stay within what was measured (0.4.0,
+    the flip on the raw stream): lateral 6.4 N for Fx, 18.2 N for τx — over
+    Fmax (15 N): the gap docs/safety.md lists — the torques within
+    0.4 N·m, the tool pressing at most 21.1 N (Fx) and 17.6 N (τx)."""
     tr = runs[name].traces
     w = tr.t >= 10.0
     assert w.sum() > 50, "stopped at once: nothing went undetected"
     assert np.abs(tr.true_wrench[w, :2]).max() <= lateral
     assert np.abs(tr.true_wrench[w, 3:5]).max() <= 0.4
-    assert tr.true_wrench[w, 2].min() >= -20.0
+    assert tr.true_wrench[w, 2].min() >= -pressing
 
 
 def test_a_softer_or_stiffer_plate_is_held(runs):

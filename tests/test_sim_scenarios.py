@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import asmc
-from asmc.sim import Scene, SceneConfig, run
+from asmc.sim import Scene, SceneConfig, run, runner
 from asmc.sim.events import EventError, Timeline, quaternion, rotate
 from asmc.sim.scenario import SCENARIOS, Scenario, ScenarioError, names, parse_value
 
@@ -478,8 +478,20 @@ def test_a_run_that_dies_keeps_its_log_and_says_why(tmp_path):
 
 
 def test_metrics_keep_the_noise_free_force_beside_the_measured_one():
-    """A sensor with a +1 N bias in Fz: the controller holds what it reads,
-    so the true force is 1 N deeper — the metrics show both."""
-    m = run(Scenario.load("circle", {"duration": 5.0, "sensor.bias": [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]})).metrics()
-    assert m["true_fz_mean"] - m["fz_mean"] == pytest.approx(-1.0, abs=0.1)  # and the filter's lag
+    """The sensor's bias is tared away before the run (true and read forces
+    agree), but a bias that grows after the tare (a drift, +0.2 N/s in Fz)
+    is held in the reading: the true force goes deeper by the drift since
+    the tare's middle — the metrics and traces show both."""
+    bias = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    m = run(Scenario.load("circle", {"duration": 5.0, "sensor.bias": bias})).metrics()
+    assert m["true_fz_mean"] - m["fz_mean"] == pytest.approx(0.0, abs=0.05)
     assert abs(m["fz_mean"] + 15.0) < 1.0
+    drift = 0.2
+    r = run(Scenario.load("circle", {"duration": 5.0, "sensor.drift": [0.0, 0.0, drift, 0.0, 0.0, 0.0]}))
+    tr, ts = r.traces, r.scenario.resolve().ts
+    # The sensor's clock at the run's t = 0, less the tare's middle.
+    since_tare = ts * (runner.TARE_SETTLE_TICKS + runner.TARE_TICKS / 2) + runner.SETTLE_STEPS * 0.002
+    late = tr.t > 4.0
+    offset = (tr.true_wrench[late, 2] - tr.wrench[late, 2]).mean()
+    assert offset == pytest.approx(-drift * (tr.t[late].mean() + since_tare), abs=0.1)
+    assert abs(r.metrics()["fz_mean"] + 15.0) < 1.0

@@ -72,7 +72,7 @@ def test_an_index_sets_one_element_of_a_list_anywhere():
     assert cfg["weights"] == [0.33, 0.3, 0.3, 0.2, 0.069]
     assert [g["window"] for g in cfg["gain_modes"]][3:] == [1, 3]  # the preset: 1
     assert s.scene_config().servo_kp == (51200.0,) * 4 + (32000.0,) * 2 + (1000.0,)
-    assert s.sensor["bias"] == [0.0, 0.0, 0.5, 0.0, 0.0, 0.0]
+    assert s.sensor["bias"] == [0.62, -0.48, 0.5, 0.012, -0.009, 0.004]  # NANO25_BIAS, one set
     assert s.obstacle[0]["path"][0] == {"t": 0.0, "x": -0.25, "y": 0.0}
     assert Scenario.load("obstacle-mid").obstacle[0]["path"][0]["x"] == -0.2015  # the file is untouched
     both = Scenario.load("obstacle-mid", {"config.weights[3,4]": 1.15, "scene.servo_kp[0, 6]": 1.0})

@@ -20,7 +20,11 @@
 //!    the tool frame ([`from_base`]) and low-passed. The orientation is the
 //!    one the controller's tick computes ([`Controller::step_with`]), so
 //!    the kinematics run once.
-//! 4. **Controller** step: `q̈c`, or a [`Fault`].
+//! 4. **Controller** step: `q̈c`, or a [`Fault`]. Before it, the reading
+//!    itself is checked for a stalled stream ([`Fault::Frozen`] after the
+//!    controller's [`Safety::frozen_ticks`](crate::safety::Safety::frozen_ticks)
+//!    repeats): through the pipeline a frozen raw reading changes with the
+//!    orientation, so the controller's own check would miss it.
 //! 5. **Command**: `q̈c` integrated into the joint velocity command within
 //!    the joints' limits; on any stop ([`Stop`]: a fault, a stale stream,
 //!    [`Driver::stop`]) the command ramps to rest within the same limits,
@@ -65,7 +69,7 @@ use nalgebra::{SVector, Vector3, Vector6};
 use crate::Controller;
 use crate::command::{CommandLimits, VelocityCommand};
 use crate::error::{ConfigError, check};
-use crate::safety::{Fault, check_finite};
+use crate::safety::{Fault, Stall, check_finite};
 use crate::tick::{Input, Output, Phase, Reference};
 use crate::wrench::{PipelineConfig, Tare, TareError, WrenchPipeline, from_base};
 
@@ -262,6 +266,8 @@ pub struct Driver<C: Controller<N>, const N: usize> {
     stop: Option<Stop>,
     /// Whether the controller has run since it was (re)started.
     started: bool,
+    /// Repeats of the wrench as read (before the pipeline).
+    stall: Stall,
 }
 
 impl<C: Controller<N>, const N: usize> Driver<C, N> {
@@ -285,6 +291,7 @@ impl<C: Controller<N>, const N: usize> Driver<C, N> {
             tare,
             stop: None,
             started: false,
+            stall: Stall::default(),
         })
     }
 
@@ -311,10 +318,20 @@ impl<C: Controller<N>, const N: usize> Driver<C, N> {
                         self.tare = None;
                         self.controller.reset();
                         self.started = false;
+                        self.stall = Stall::default();
                     }
                     self.idle(Status::Taring)
                 }
             };
+        }
+        // A stalled stream, on the reading itself: compensated at a moving
+        // orientation a frozen raw reading would not repeat.
+        let read = match &reading.wrench {
+            WrenchReading::Sensor(w) | WrenchReading::Base { wrench: w, .. } => w,
+        };
+        match self.stall.next(read, self.controller.safety().frozen_ticks) {
+            Ok(stall) => self.stall = stall,
+            Err(fault) => return self.fail(Stop::Fault(fault)),
         }
         let input = Input {
             q: reading.q,
@@ -389,6 +406,7 @@ impl<C: Controller<N>, const N: usize> Driver<C, N> {
         self.controller.reset();
         self.pipeline.reset();
         self.started = false;
+        self.stall = Stall::default();
         Ok(())
     }
 

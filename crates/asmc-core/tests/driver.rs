@@ -568,3 +568,43 @@ fn the_traits_default_step_with_gives_the_controllers_own_ticks() {
     let cac = || Admittance::new(chain.clone(), cac_config).unwrap();
     assert_eq!(commands(cac(), 300), commands(Plain(cac()), 300));
 }
+
+#[test]
+fn a_frozen_raw_reading_is_caught_before_the_pipeline_hides_it() {
+    // The tool's weight compensated at a moving orientation: a stalled raw
+    // stream would come out of the pipeline changing every tick.
+    let config = Config::sawyer();
+    let mut arm = Arm::new(config.posture.q0, 0.01, real_sensor());
+    let mut driver = sawyer_driver_within(real_sensor(), SLOW);
+    let mut hold = arm.hold();
+    hold[0] += 0.02;
+    for _ in 0..150 {
+        let t = driver.tick(&arm.reading(&hold));
+        assert_eq!(t.status, Status::Running);
+        arm.send(&t.command);
+    }
+    let frozen = arm.raw();
+    let frozen_ticks = config.safety.frozen_ticks as usize;
+    let mut wrenches = Vec::new();
+    for tick in 0..=frozen_ticks {
+        let r = Reading::new(arm.q, arm.qd, WrenchReading::Sensor(frozen), hold);
+        let t = driver.tick(&r);
+        arm.send(&t.command);
+        if tick < frozen_ticks {
+            assert_eq!(t.status, Status::Running, "tick {tick}");
+            wrenches.push(t.wrench.unwrap());
+        } else {
+            assert!(
+                matches!(
+                    t.status,
+                    Status::Stopping(Stop::Fault(Fault::Frozen { ticks: 10 }))
+                        | Status::Stopped(Stop::Fault(Fault::Frozen { ticks: 10 }))
+                ),
+                "{:?}",
+                t.status
+            );
+        }
+    }
+    // What the controller read did change: its own check could not see it.
+    assert!(wrenches.windows(2).any(|w| w[0] != w[1]));
+}

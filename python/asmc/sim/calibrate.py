@@ -12,7 +12,8 @@ readings (one per physics step) are averaged.
 
 The goals (issue 27): mass within 2 %, centre of mass within 2 mm, force
 bias within 0.05 N, with the shipped sensor noise (``sensor.noise`` = 0 in
-every shipped scenario); :data:`NANO25_BIAS` is the default bias.
+every shipped scenario); the bias is a scenario sensor's default,
+:data:`asmc.sim.sensor.NANO25_BIAS`.
 
 Example::
 
@@ -31,19 +32,12 @@ import numpy as np
 
 import asmc
 from asmc.sim.scene import Scene, SceneConfig
-from asmc.sim.sensor import load_on_sensor
+from asmc.sim.sensor import NANO25_BIAS, load_on_sensor
 
 #: Stillness before a pose's readings, s.
 SETTLE = 0.6
 #: Readings averaged per pose, s.
 AVERAGE = 0.5
-#: A plausible zero offset of an ATI Nano25 (SI-125-3), N and N·m, sensor
-#: axes: about 0.5 % of each of its ranges (125 N for Fx, Fy, 500 N for Fz,
-#: 3 N·m, ATI's Nano25 data sheet). ATI's DAQ manual (9620-05, §3.3.2,
-#: "Offset Correction") describes the bias vector as what zeroes the tool's
-#: weight and room-temperature variation, without a figure for the offset
-#: itself: these are a chosen example, not a measured offset.
-NANO25_BIAS = (0.62, -0.48, 1.9, 0.012, -0.009, 0.004)
 #: Offsets of the last three joints from home, rad: the tool pointing down,
 #: tilted both ways about two axes, turned about its own axis, and beyond.
 WRIST_POSES = (

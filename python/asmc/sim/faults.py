@@ -1,6 +1,7 @@
-"""Sensor faults as data: a scenario's ``[[fault]]`` entries change the wrench
-the controller reads (never the physics, never the noise-free ground truth
-the run keeps beside it). Scene faults — a plate that softens, stiffens or
+"""Sensor faults as data: a scenario's ``[[fault]]`` entries change the
+sensor's raw reading (its own axes, about its origin, as the controller
+side receives it before the wrench pipeline; never the physics, never the
+noise-free ground truth the run keeps beside it). Scene faults — a plate that softens, stiffens or
 drops away, an obstacle slammed into the tool — are plate and obstacle
 keyframes (:mod:`asmc.sim.events`); ``docs/safety.md`` lists what the
 controllers do about each.
@@ -33,7 +34,8 @@ import numpy as np
 
 #: Fault kinds and the keys each takes besides `kind`, `t` and `duration`.
 KINDS = {"freeze": (), "spike": ("axis", "value"), "nan": ("axis",), "flip": ("axis",), "drift": ("axis", "rate")}
-#: Wrench axes, in the library's order (tool frame; torques about x, y, z).
+#: Wrench axes, in the library's order (the sensor's axes, which on every
+#: shipped arm are the tool's; torques about x, y, z at the sensor origin).
 AXES = ("fx", "fy", "fz", "tx", "ty", "tz")
 
 

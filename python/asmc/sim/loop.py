@@ -231,7 +231,7 @@ class Loop:
     ):
         c, dt = config, scene.config.timestep
         c.validate(dt)
-        self.scene, self.config = scene, config
+        self.scene, self.config, self.steps = scene, config, steps
         self.commands = CommandQueue(to_steps(c.command_latency, dt), steps, scene.dof)
         hold = to_steps(1.0 / c.state_rate_hz, dt) if c.state_rate_hz > 0 else 1
         self.joints = Delay(to_steps(c.state_latency, dt), max(hold, 1))
@@ -258,18 +258,21 @@ class Loop:
             self.command.hold(np.asarray(qd, dtype=float))
         return self.command.update(np.asarray(qdd, dtype=float))
 
-    def driver(self, controller: asmc.Asmc | asmc.Admittance) -> asmc.Driver:
+    def driver(
+        self, controller: asmc.Asmc | asmc.Admittance, pipeline: asmc.WrenchPipeline | None = None
+    ) -> asmc.Driver:
         """The driver's tick (:class:`asmc.Driver`) around `controller` with
-        this loop's velocity command (a copy). The sensor reports in the tool
-        frame already (no pipeline). Its stale-stream limits are the
-        driver's defaults (two ticks), or the loop's own latencies plus a
-        tick where a scenario studies longer ones: the simulated delays are
-        the experiment, not a fault."""
+        this loop's velocity command (a copy) and the sensor's `pipeline`
+        (None: the sensor reports in the tool frame already). Its
+        stale-stream limits are the driver's defaults (two ticks), or the
+        loop's own latencies plus a tick where a scenario studies longer
+        ones: the simulated delays are the experiment, not a fault."""
         ts, dt = controller.ts, self.scene.config.timestep
         worst = self.config.state_latency + (1.0 / self.config.state_rate_hz if self.config.state_rate_hz else dt)
         return asmc.Driver(
             controller,
             self.command,
+            pipeline,
             max_state_age=max(2.0 * ts, worst + ts),
             max_wrench_age=max(2.0 * ts, self.config.sensor_latency + ts),
         )

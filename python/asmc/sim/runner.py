@@ -25,11 +25,16 @@ from asmc.sim.loop import Loop
 from asmc.sim.metrics import ROWS, WORK, Limits, Traces, metrics
 from asmc.sim.scenario import Resolved, Scenario
 from asmc.sim.scene import Scene
-from asmc.sim.sensor import ForceTorqueSensor
+from asmc.sim.sensor import ForceTorqueSensor, pipeline_for
 
 #: Physics steps before the first tick, the controller not yet running: the
 #: contact settles from the scene's preload.
 SETTLE_STEPS = 50
+#: The tare before a run (:func:`_tared_driver`): how far the plate is
+#: lowered, m, the ticks the arm gets to come to rest, the ticks read.
+TARE_CLEARANCE = 0.1
+TARE_SETTLE_TICKS = 15
+TARE_TICKS = 25
 #: Ticks of mocap controls computed at once.
 CHUNK_TICKS = 250
 #: Ticks between two `/scene` messages.
@@ -121,6 +126,12 @@ def run(
 
     sd = np.empty((steps, scene.model.nsensordata))
     raw = np.empty((steps, 6)) if record_raw else None
+    # The controller side reads the raw sensor through the pipeline of the
+    # sensor's mount and tool (what a calibration gives: `asmc-sim
+    # calibrate`), its bias tared first, out of contact.
+    # (The driver is made from a loop of the run's settings; the run's own
+    # loop starts after the settle, from its first reading.)
+    driver = _tared_driver(scene, sensor, ctl, Loop(scene, steps, np.zeros(6), parts.loop), timeline)
     # Settle: the contact finds its rest with the servos holding home.
     scene.set_plate_stiffness(*(float(k) for k in timeline.stiffness(0.0)))
     settle_rows = timeline.controls(-SETTLE_STEPS * scene.config.timestep, SETTLE_STEPS)
@@ -130,7 +141,6 @@ def run(
     p0 = chain.kinematics(scene.q).pose_vector
     reference = reference_path(s.reference, p0)
     loop = Loop(scene, steps, w, parts.loop)
-    driver = loop.driver(ctl)
     tr = Traces(
         t=ts * np.arange(ticks),
         wrench=np.zeros((ticks, 6)),
@@ -187,7 +197,7 @@ def run(
                 if tick % SCENE_EVERY == 0:
                     rec.scene(t, _boxes(scene))
                     rec.targets(t, limits.fz_ref, limits.fx_max, limits.fy_max)
-            tr.wrench[tick] = w
+            tr.wrench[tick] = diag.wrench  # what the controller read: the pipeline's
             tr.pose[tick] = diag.pose
             tr.reference[tick] = p_ref
             tr.weights[tick] = diag.weights
@@ -223,6 +233,39 @@ def run(
         result.metrics_path.write_text(json.dumps(result.metrics(), indent=2) + "\n")
         write_layout(mcap_path.with_suffix(".layout.json"))
     return result
+
+
+def _tared_driver(
+    scene: Scene, sensor: ForceTorqueSensor, ctl: asmc.Asmc | asmc.Admittance, loop: Loop, timeline: Any
+) -> asmc.Driver:
+    """The run's :class:`asmc.Driver` (`loop`'s, with the pipeline of the
+    scene's sensor, :func:`asmc.sim.sensor.pipeline_for`), its sensor tared
+    as an operator would before the approach: the plate lowered
+    :data:`TARE_CLEARANCE` out of reach, the servos holding home,
+    :data:`TARE_SETTLE_TICKS` ticks to let the arm come to rest, then
+    :data:`TARE_TICKS` ticks of readings. The scene is then put back as
+    built (:meth:`Scene.reset`: the run starts exactly as without the tare);
+    the sensor's clock (its drift) runs on."""
+    pipeline = pipeline_for(scene)
+    driver = loop.driver(ctl, pipeline)
+    driver.tare(TARE_TICKS)
+    steps, dt = loop.steps, scene.config.timestep
+    ticks = TARE_SETTLE_TICKS + TARE_TICKS
+    rows = timeline.controls(-(ticks * steps + SETTLE_STEPS) * dt, ticks * steps)
+    rows[:, scene.model.nu + 3 * scene.mocap_ids[0] + 2] -= TARE_CLEARANCE
+    sd = np.empty((steps, scene.model.nsensordata))
+    q0 = np.array(scene.q)
+    hold = scene.arm.chain().kinematics(q0).pose_vector
+    for k in range(ticks):
+        scene.advance(np.zeros(scene.dof), rows[k * steps : (k + 1) * steps], sd)
+        w = sensor.update_block(sd)
+        if k >= TARE_SETTLE_TICKS:
+            driver.tick(scene.q, scene.qd, w, hold)
+    if driver.status != "running":
+        raise RuntimeError(f"the tare did not finish: {driver.status} ({driver.stop_reason})")
+    scene.reset()
+    sensor.filtered = None
+    return driver
 
 
 def _metadata(s: Scenario, cfg: asmc.AsmcConfig | asmc.AdmittanceConfig, limits: Limits) -> dict[str, str]:

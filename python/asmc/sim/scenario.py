@@ -28,7 +28,8 @@ Keys (all optional but `controller`; units SI)::
     [sensor]                     # asmc.sim.sensor.SensorConfig fields
     cutoff_hz = 73.0
     noise = 0.0                  # N and N·m, standard deviation per physics step
-    bias = [0, 0, 0, 0, 0, 0]
+    bias = [0.62, -0.48, 1.9, 0.012, -0.009, 0.004]  # the raw reading's, sensor axes (NANO25_BIAS)
+    drift = [0, 0, 0, 0, 0, 0]   # N/s and N·m/s, from the sensor's start (tared away: the bias)
 
     [reference]
     path = "circle"              # "circle", "hold" (stay at the start pose)
@@ -315,6 +316,7 @@ class Scenario:
             cutoff_hz=_number(self.sensor, "cutoff_hz", 73.0, positive=True, where="sensor."),
             noise=_number(self.sensor, "noise", 0.0, minimum=0.0, where="sensor."),
             bias=tuple(_vector(self.sensor, "bias", 6, where="sensor.")),
+            drift=tuple(_vector(self.sensor, "drift", 6, where="sensor.")),
         )
 
     def _scene_config(self) -> SceneConfig:

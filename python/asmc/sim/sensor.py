@@ -1,10 +1,15 @@
-"""The wrist force/torque sensor as the controller sees it: the scene's
-MuJoCo reading (what the flange exerts on the tool, in sensor axes, tool
-weight included) turned into the library's convention — the wrench of the
-environment on the tool, in tool axes, about the tool tip — with the known
-tool mass compensated, optional seeded noise and bias, and the sensor's
-first-order low-pass at the physics rate (:class:`SensorConfig`: a
-scenario's ``[sensor]`` table).
+"""The wrist force/torque sensor: the scene's MuJoCo reading (what the
+flange exerts on the tool, in sensor axes, tool weight included) as a real
+sensor reports it — **raw** (a scenario's sensor, :meth:`ForceTorqueSensor.from_config`):
+the load on the sensor in its own axes, the tool's weight, a bias and its
+drift in it, for the controller side's :class:`asmc.WrenchPipeline` and tare
+(:func:`pipeline_for`) — or as an ideal sensor at the tool tip
+(``frame="tool"``): the library's convention, the wrench of the environment
+on the tool in tool axes about the tip, the known tool weight taken off.
+Either way with optional seeded noise and the sensor's first-order low-pass
+at the physics rate (:class:`SensorConfig`: a scenario's ``[sensor]``
+table). The ground truth (:meth:`ForceTorqueSensor.convert`,
+:meth:`ForceTorqueSensor.raw`) is always the tool-tip wrench, noise-free.
 
 Speed: the conversion is one constant linear map of the sensor data and the
 filter one weighted sum per tick.
@@ -20,28 +25,44 @@ import numpy as np
 import asmc
 from asmc.sim.scene import Scene
 
+#: The default bias of a scenario's sensor: a plausible zero offset of an
+#: ATI Nano25 (SI-125-3), N and N·m, sensor axes, about 0.5 % of each of its
+#: ranges (125 N for Fx, Fy, 500 N for Fz, 3 N·m: ATI's Nano25 data sheet).
+#: ATI's DAQ manual (9620-05, §3.3.2, "Offset Correction") describes the
+#: bias vector as what zeroes the tool's weight and room-temperature
+#: variation, without a figure for the offset itself: these are a chosen
+#: example, not a measured offset. The controller side tares it away.
+NANO25_BIAS = (0.62, -0.48, 1.9, 0.012, -0.009, 0.004)
+
 
 @dataclass(frozen=True)
 class SensorConfig:
     """A scenario's ``[sensor]``: the electronics' low-pass cut-off, Hz (the
     ATI Nano25's 73 Hz), noise (N and N·m, standard deviation per physics
-    step) and a constant bias (6 values, N and N·m)."""
+    step), the raw reading's constant bias (6 values, N and N·m, sensor
+    axes; default :data:`NANO25_BIAS`) and its drift (6 values, N/s and
+    N·m/s, from the sensor's start, the tare included)."""
 
     cutoff_hz: float = 73.0
     noise: float = 0.0
-    bias: tuple[float, ...] = field(default=(0.0,) * 6)
+    bias: tuple[float, ...] = NANO25_BIAS
+    drift: tuple[float, ...] = field(default=(0.0,) * 6)
 
 
 class ForceTorqueSensor:
-    """The wrist sensor as the controller sees it.
+    """The wrist sensor.
 
     Per physics step it takes MuJoCo's sensor reading (flange on tool, in
-    sensor axes), subtracts the tool's weight, converts to the wrench of the
-    environment on the tool about the tool tip in tool axes, adds optional
-    seeded noise and bias, and runs a first-order low-pass (default 73 Hz,
-    the Nano25 electronics). With the sensor frame fixed in the tool all of
-    this except the filter is one constant linear map of the sensor data
-    (force, torque, the world's z axis in sensor axes), see :meth:`convert`.
+    sensor axes) and reports, with ``frame="sensor"`` (a scenario's sensor),
+    the raw load on the sensor in its own axes (the tool's weight in it); with
+    ``frame="tool"`` (the default: an ideal sensor at the tip) the
+    environment's wrench on the tool about the tip in tool axes, the tool's
+    weight subtracted. It adds `bias` (in the frame it reports in), its
+    `drift` per second and optional seeded `noise`, and runs a first-order
+    low-pass (default 73 Hz, the Nano25 electronics). With the sensor frame
+    fixed in the tool all of this except the filter and the drift is one
+    constant linear map of the sensor data (force, torque, the world's z
+    axis in sensor axes).
 
     Call :meth:`update` after each :meth:`Scene.step`, or :meth:`update_block`
     with the sensor data of a :meth:`Scene.advance`.
@@ -49,26 +70,53 @@ class ForceTorqueSensor:
 
     @classmethod
     def from_config(cls, scene: Scene, config: SensorConfig, seed: int = 0) -> ForceTorqueSensor:
-        """The sensor of a scenario's `config`, its noise drawn from `seed`."""
-        return cls(scene, cutoff_hz=config.cutoff_hz, noise=config.noise, bias=config.bias, seed=seed)
+        """The raw sensor of a scenario's `config`, its noise drawn from `seed`."""
+        return cls(
+            scene,
+            cutoff_hz=config.cutoff_hz,
+            noise=config.noise,
+            bias=config.bias,
+            seed=seed,
+            drift=config.drift,
+            frame="sensor",
+        )
 
-    def __init__(self, scene: Scene, cutoff_hz: float = 73.0, noise: float = 0.0, bias=None, seed: int = 0):
+    def __init__(
+        self,
+        scene: Scene,
+        cutoff_hz: float = 73.0,
+        noise: float = 0.0,
+        bias=None,
+        seed: int = 0,
+        drift=None,
+        frame: str = "tool",
+    ):
+        if frame not in ("tool", "sensor"):
+            raise ValueError(f"frame: expected 'tool' or 'sensor', got {frame!r}")
         self.scene = scene
-        self.alpha = 1.0 - np.exp(-2 * np.pi * cutoff_hz * scene.config.timestep)
+        self.frame = frame
+        self.dt = scene.config.timestep
+        self.alpha = 1.0 - np.exp(-2 * np.pi * cutoff_hz * self.dt)
         self.noise = noise
         self.bias = np.zeros(6) if bias is None else np.asarray(bias, dtype=float)
-        if self.bias.shape != (6,):
-            raise ValueError(f"bias: expected 6 values, got shape {self.bias.shape}")
+        self.drift = np.zeros(6) if drift is None else np.asarray(drift, dtype=float)
+        for name, v in (("bias", self.bias), ("drift", self.drift)):
+            if v.shape != (6,):
+                raise ValueError(f"{name}: expected 6 values, got shape {v.shape}")
+        #: Time since the sensor started, s (its drift's clock).
+        self.time = 0.0
         self.rng = np.random.default_rng(seed)
         self.filtered: np.ndarray | None = None
-        self._map = _sensor_map(scene)
+        self._truth = _sensor_map(scene)
+        self._map = self._truth if frame == "tool" else np.hstack([-np.eye(6), np.zeros((6, 3))])
         self._weights: dict[int, tuple[float, np.ndarray]] = {}
         self._step_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     def convert(self, sensordata: np.ndarray) -> np.ndarray:
-        """Raw wrenches (rows × 6, library convention, weight compensated,
-        no noise or filter) from rows of MuJoCo sensor data."""
-        return sensordata[..., :9] @ self._map.T
+        """The ground truth: the environment's wrench on the tool (rows × 6,
+        library convention, tool axes about the tip, no bias, noise or
+        filter) from rows of MuJoCo sensor data, whatever `frame`."""
+        return sensordata[..., :9] @ self._truth.T
 
     def raw(self) -> np.ndarray:
         """The environment's wrench on the tool now, tool axes, about the tip."""
@@ -85,15 +133,21 @@ class ForceTorqueSensor:
         the filtered wrench after the last. `raw_out` (rows × 6), if given,
         receives each step's unfiltered reading (with noise and bias), and
         `filtered_out` (rows × 6) each step's filtered one."""
+        n = len(sensordata)
+        # The bias at each step (with the drift: its clock at the step's end).
+        t_end = self.time + self.dt * np.arange(1, n + 1)
+        self.time += self.dt * n
         if self.filtered is not None and self.noise == 0 and raw_out is None and filtered_out is None:
             # The common block: the filter's weighted sum taken over the raw
             # sensor data before the (linear) map, one small product (the
             # weights sum to 1 − decay).
-            decay, weights = self._block_weights(len(sensordata))
+            decay, weights = self._block_weights(n)
             mapped = (weights @ sensordata[:, :9]) @ self._map.T
-            self.filtered = decay * self.filtered + mapped + (1 - decay) * self.bias
+            self.filtered = decay * self.filtered + mapped + (1 - decay) * self.bias + (weights @ t_end) * self.drift
             return self.filtered
-        w = self.convert(sensordata) + self.bias
+        w = sensordata[..., :9] @ self._map.T + self.bias
+        if self.drift.any():
+            w += t_end[:, None] * self.drift
         if self.noise > 0:
             w += self.rng.normal(0.0, self.noise, w.shape)
         if raw_out is not None:

@@ -7,9 +7,11 @@
 
 mod fault;
 mod monitor;
+mod stall;
 
 pub use fault::Fault;
 pub(crate) use monitor::Monitor;
+pub(crate) use stall::Stall;
 
 use crate::error::{ConfigError, check, non_negative, positive};
 use crate::finite::first_non_finite;

@@ -22,8 +22,9 @@
 //! with the paper's law, whose obstacle bounces reach 44 N, up to 0.4 J —
 //! and each flip is found within seconds.
 
-use nalgebra::{SMatrix, SVector, Vector6};
+use nalgebra::{SMatrix, SVector};
 
+use super::stall::Stall;
 use super::{Fault, Safety};
 use crate::Chain;
 use crate::tick::Input;
@@ -31,9 +32,8 @@ use crate::tick::Input;
 /// The monitor's memory between ticks.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Monitor {
-    last_wrench: Option<Vector6<f64>>,
     /// Ticks in a row the wrench repeated its previous value.
-    repeats: u32,
+    stall: Stall,
     /// Forgetting sums of the environment's work along tool x, y and
     /// about tool x, y (α, β), J.
     work: [f64; 4],
@@ -45,8 +45,7 @@ impl Monitor {
     /// A monitor for ticks of `ts` seconds under `safety`.
     pub(crate) fn new(safety: &Safety, ts: f64) -> Self {
         Self {
-            last_wrench: None,
-            repeats: 0,
+            stall: Stall::default(),
             work: [0.0; 4],
             keep: libm::exp(-ts / safety.work_time),
         }
@@ -69,19 +68,7 @@ impl Monitor {
             check_joint_limits(chain, q, margin)?;
         }
         let mut next = *self;
-        // An all-zero wrench is what a noise-free plant reads out of
-        // contact; it is not counted (a live sensor never reads it).
-        let zero = wrench.iter().all(|&v| v == 0.0);
-        next.repeats = match self.last_wrench {
-            Some(last) if last == *wrench && !zero => self.repeats.saturating_add(1),
-            _ => 0,
-        };
-        next.last_wrench = Some(*wrench);
-        if safety.frozen_ticks > 0 && next.repeats >= safety.frozen_ticks {
-            return Err(Fault::Frozen {
-                ticks: next.repeats,
-            });
-        }
+        next.stall = self.stall.next(wrench, safety.frozen_ticks)?;
         let limits = [safety.max_active_work, safety.max_active_work_torque];
         for (i, axis) in [0usize, 1, 3, 4].into_iter().enumerate() {
             // Summed with or without a limit: the sums are a diagnostic too.
@@ -128,6 +115,7 @@ fn check_joint_limits<const N: usize>(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use nalgebra::Vector6;
 
     /// The checks of one tick at `q`, `qd` with `wrench`.
     fn check(
@@ -165,7 +153,7 @@ mod tests {
         let mut moved = w;
         moved[5] = f64::from_bits(moved[5].to_bits() + 1);
         m = check(&m, (&c, &q, &SVector::zeros()), &moved, &jn, &s).unwrap();
-        assert_eq!(m.repeats, 0);
+        assert_eq!(m.stall.repeats, 0);
         let off = Safety {
             frozen_ticks: 0,
             ..s
