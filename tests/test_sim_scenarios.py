@@ -16,6 +16,9 @@ from asmc.sim import Scene, SceneConfig, run, runner
 from asmc.sim.events import EventError, Timeline, quaternion, rotate
 from asmc.sim.scenario import SCENARIOS, Scenario, ScenarioError, names, parse_value
 
+#: Scenarios that show a stop on their first tick, and why.
+STOPPED_AT_ONCE = {"sensor-tilted-tool-uncompensated": "pulls the tool"}
+
 #: Every experiment in the table of the paper's experiments has a file.
 PAPER = {"6.2 A", "6.2 B", "6.3", "6.4", "6.5", "7.2", "7.3", "7.4"}
 
@@ -24,8 +27,10 @@ def test_every_shipped_scenario_loads_and_every_experiment_has_one():
     found = set()
     for name in names():
         s = Scenario.load(name)
-        # A paper section on the paper's arm; none on a fault or another arm (not the paper's experiment).
-        assert s.description and bool(s.paper) == (s.robot == "sawyer" and not name.startswith("fault-")), name
+        # A paper section on the paper's arm; none on a fault, a study of the
+        # sensor's reading (`sensor-*`) or another arm (not the paper's experiment).
+        ours = name.startswith(("fault-", "sensor-"))
+        assert s.description and bool(s.paper) == (s.robot == "sawyer" and not ours), name
         s.controller_config()  # builds
         found.add(s.paper)
     assert found >= PAPER, PAPER - found
@@ -41,6 +46,9 @@ def test_the_readme_lists_every_shipped_scenario():
 @pytest.mark.parametrize("name", names())
 def test_every_scenario_runs_a_short_while(name):
     result = run(Scenario.load(name, {"duration": 0.4}))
+    if name in STOPPED_AT_ONCE:  # what it shows (tests/test_raw_sensor.py)
+        assert len(result.faults) == 1 and STOPPED_AT_ONCE[name] in result.faults[0]
+        return
     assert result.faults == [], result.faults
     assert len(result.traces.t) == 20
 

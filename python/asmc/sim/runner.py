@@ -131,7 +131,8 @@ def run(
     # calibrate`), its bias tared first, out of contact.
     # (The driver is made from a loop of the run's settings; the run's own
     # loop starts after the settle, from its first reading.)
-    driver = _tared_driver(scene, sensor, ctl, Loop(scene, steps, np.zeros(6), parts.loop), timeline)
+    loop0 = Loop(scene, steps, np.zeros(6), parts.loop)
+    driver = _tared_driver(scene, sensor, ctl, loop0, timeline, parts.sensor.compensate)
     # Settle: the contact finds its rest with the servos holding home.
     scene.set_plate_stiffness(*(float(k) for k in timeline.stiffness(0.0)))
     settle_rows = timeline.controls(-SETTLE_STEPS * scene.config.timestep, SETTLE_STEPS)
@@ -236,7 +237,12 @@ def run(
 
 
 def _tared_driver(
-    scene: Scene, sensor: ForceTorqueSensor, ctl: asmc.Asmc | asmc.Admittance, loop: Loop, timeline: Any
+    scene: Scene,
+    sensor: ForceTorqueSensor,
+    ctl: asmc.Asmc | asmc.Admittance,
+    loop: Loop,
+    timeline: Any,
+    compensate: bool = True,
 ) -> asmc.Driver:
     """The run's :class:`asmc.Driver` (`loop`'s, with the pipeline of the
     scene's sensor, :func:`asmc.sim.sensor.pipeline_for`), its sensor tared
@@ -245,7 +251,11 @@ def _tared_driver(
     :data:`TARE_SETTLE_TICKS` ticks to let the arm come to rest, then
     :data:`TARE_TICKS` ticks of readings. The scene is then put back as
     built (:meth:`Scene.reset`: the run starts exactly as without the tare);
-    the sensor's clock (its drift) runs on."""
+    the sensor's clock (its drift) runs on. Without `compensate`
+    (``sensor.compensate = false``) no pipeline and no tare: the raw reading
+    goes to the controller as if it were the tool wrench."""
+    if not compensate:  # the raw reading taken for the tool wrench
+        return loop.driver(ctl, None)
     pipeline = pipeline_for(scene)
     driver = loop.driver(ctl, pipeline)
     driver.tare(TARE_TICKS)

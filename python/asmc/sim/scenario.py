@@ -30,6 +30,7 @@ Keys (all optional but `controller`; units SI)::
     noise = 0.0                  # N and N·m, standard deviation per physics step
     bias = [0.62, -0.48, 1.9, 0.012, -0.009, 0.004]  # the raw reading's, sensor axes (NANO25_BIAS)
     drift = [0, 0, 0, 0, 0, 0]   # N/s and N·m/s, from the sensor's start (tared away: the bias)
+    compensate = true            # the controller side's pipeline and tare (false: raw to the controller)
 
     [reference]
     path = "circle"              # "circle", "hold" (stay at the start pose)
@@ -317,6 +318,7 @@ class Scenario:
             noise=_number(self.sensor, "noise", 0.0, minimum=0.0, where="sensor."),
             bias=tuple(_vector(self.sensor, "bias", 6, where="sensor.")),
             drift=tuple(_vector(self.sensor, "drift", 6, where="sensor.")),
+            compensate=_flag(self.sensor, "compensate", True, where="sensor."),
         )
 
     def _scene_config(self) -> SceneConfig:
@@ -344,7 +346,7 @@ class Scenario:
         for key in ("timestep", "plate_mass", "plate_stiffness", "tilt_stiffness", "armature", "servo_bandwidth"):
             if key in values and values[key] <= 0:
                 raise ScenarioError(f"scene.{key}: must be > 0, not {values[key]}")
-        for key in ("servo_kv_ratio", "plate_damping", "tilt_damping", "friction"):
+        for key in ("servo_kv_ratio", "plate_damping", "tilt_damping", "friction", "tool_payload"):
             if key in values and values[key] < 0:
                 raise ScenarioError(f"scene.{key}: must be ≥ 0, not {values[key]}")
         values["obstacles"] = tuple(tuple(float(v) for v in o["size"]) for o in self.obstacle)
@@ -632,6 +634,13 @@ def _vector(data: Mapping[str, Any], key: str, length: int, where: str = "") -> 
     if not isinstance(value, list | tuple) or len(value) != length or not all(_finite(v) for v in value):
         raise ScenarioError(f"{where}{key}: expected {length} finite numbers, got {value!r}")
     return [float(v) for v in value]
+
+
+def _flag(data: Mapping[str, Any], key: str, default: bool, where: str = "") -> bool:
+    value = data.get(key, default)
+    if not isinstance(value, bool):
+        raise ScenarioError(f"{where}{key}: expected true or false, got {value!r}")
+    return value
 
 
 def _finite(v: Any) -> bool:

@@ -112,6 +112,11 @@ class SceneConfig:
     #: Mass of an obstacle, kg (230 × 300 × 10 mm of polycarbonate: 0.83).
     obstacle_mass: float = 0.83
     obstacles: tuple[tuple[float, float, float], ...] = ()
+    #: A payload on the tool (a spindle, a motor), kg, and how far above the
+    #: sensor's origin along the tool axis its centre is, m: in the sensor's
+    #: reading as the tool's weight (0: none; the tool itself weighs 52 g).
+    tool_payload: float = 0.0
+    tool_payload_height: float = 0.04
     #: URDF file (None: the arm's).
     urdf: str | None = None
 
@@ -328,6 +333,22 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
         box.contype = box.conaffinity = _PLATE_BIT | _OBSTACLE_BIT
         box.condim = 3
         box.friction = friction
+    if c.tool_payload > 0:
+        # A body of its own, its inertia from its sphere (the tool's is the
+        # URDF's: geoms added to it would add no mass); tool z points out of
+        # the face, so "above" is −z. The arm compensates its gravity as its
+        # own (the sensor still reads its weight: the servos' torques are not
+        # the sensor's).
+        payload = tool.add_body(name="payload", pos=[0, 0, -c.tool_payload_height], gravcomp=1.0)
+        payload.add_geom(
+            name="payload",
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[0.03, 0, 0],
+            mass=c.tool_payload,
+            contype=0,
+            conaffinity=0,
+            rgba=[0.3, 0.3, 0.35, 1.0],
+        )
     tool.add_site(name="ft", pos=[0, 0, 0])  # the sensor frame: tool-side face
     spec.body("tool_tip").add_site(name="tool_tip")
     site = mujoco.mjtObj.mjOBJ_SITE

@@ -40,13 +40,19 @@ class SensorConfig:
     """A scenario's ``[sensor]``: the electronics' low-pass cut-off, Hz (the
     ATI Nano25's 73 Hz), noise (N and N·m, standard deviation per physics
     step), the raw reading's constant bias (6 values, N and N·m, sensor
-    axes; default :data:`NANO25_BIAS`) and its drift (6 values, N/s and
-    N·m/s, from the sensor's start, the tare included)."""
+    axes; default :data:`NANO25_BIAS`), its drift (6 values, N/s and
+    N·m/s, from the sensor's start, the tare included) and whether the
+    controller side compensates it."""
 
     cutoff_hz: float = 73.0
     noise: float = 0.0
     bias: tuple[float, ...] = NANO25_BIAS
     drift: tuple[float, ...] = field(default=(0.0,) * 6)
+    #: Whether the controller side compensates the raw reading (the wrench
+    #: pipeline of the sensor's mount and tool, and a tare before the run);
+    #: false: the raw reading goes to the controller as if it were the tool
+    #: wrench — a driver without the pipeline.
+    compensate: bool = True
 
 
 class ForceTorqueSensor:
