@@ -121,9 +121,13 @@ impl<const N: usize> CommandLimits<N> {
 /// ```
 ///
 /// so within the limits the command is exactly the pure integrator's. A
-/// stop decelerates each joint at up to `amax` (with a jerk limit, at the
-/// deceleration `√(2 jmax |q̇c|)` that the jerk can unwind as the joint
-/// comes to rest) and lands on 0 without overshoot; it takes about
+/// stop decelerates each joint at up to `amax` and lands on 0 without
+/// overshoot. With a jerk limit every step of the acceleration stays within
+/// `jmax Ts`, the landing one and the return to no acceleration at rest
+/// included (a Franka aborts on any): the deceleration is at most
+/// `√(jmax |q̇c|)`, which the jerk can unwind as the joint comes to rest,
+/// and where landing would take a larger step the joint may pass 0 by less
+/// than `jmax Ts²` and come back. It takes about
 /// [`stopping_time`](VelocityCommand::stopping_time).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VelocityCommand<const N: usize> {
@@ -187,15 +191,28 @@ impl<const N: usize> VelocityCommand<N> {
             }
             let amax = l.acceleration[i];
             let mut a = (-v / ts).clamp(-amax, amax);
+            // Close enough to land on 0 this tick: the last step's
+            // acceleration −v/Ts within amax and, with a jerk limit, within
+            // jmax Ts of 0 too (so that the tick after, at rest with no
+            // acceleration, is within the jerk limit as well).
+            let mut land = amax * ts;
+            let mut feasible = true;
             if let Some(jerk) = &l.jerk {
                 // The deceleration the jerk can take back to 0 by the time
-                // the joint is at rest: |a| ≤ √(2 j |v|).
-                let cap = libm::sqrt(2.0 * jerk[i] * libm::fabs(v));
+                // the joint is at rest: |a| ≤ √(2 j |v|) in continuous time;
+                // √(j |v|) leaves the margin the discrete steps need to end
+                // near rest with a small deceleration.
+                let cap = libm::sqrt(jerk[i] * libm::fabs(v));
                 let (prev, step) = (self.acceleration[i], jerk[i] * ts);
                 a = a.clamp(-cap, cap).clamp(prev - step, prev + step);
+                land = land.min(step * ts);
+                // Landing takes −v/Ts: within the jerk limit of the last
+                // acceleration, or not now (the next tick may overshoot 0 by
+                // less than jmax Ts², and comes back).
+                feasible = libm::fabs(-v / ts - prev) <= step * LAND;
             }
             let next = v + ts * a;
-            if next * v <= 0.0 || (a == -v / ts || libm::fabs(v) <= amax * ts * LAND) {
+            if feasible && (next * v <= 0.0 || libm::fabs(v) <= land * LAND) {
                 // Reaching (or crossing) zero this tick: land on it, with
                 // the deceleration that takes (within amax but rounding).
                 self.command[i] = 0.0;

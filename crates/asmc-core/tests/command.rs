@@ -76,7 +76,8 @@ proptest! {
 
 /// Ticks of [`VelocityCommand::stop`] from `start` until at rest, checking
 /// each: no overshoot through zero, |Δq̇| ≤ amax Ts, and with a jerk limit
-/// |Δa| ≤ jmax Ts but on the tick that lands on zero.
+/// |Δa| ≤ jmax Ts on every tick, the one landing on zero and the return of
+/// its acceleration to 0 at rest included.
 fn ramp(
     l: CommandLimits<7>,
     start: SVector<f64, 7>,
@@ -112,9 +113,15 @@ fn ramp(
                 acc.abs() <= l.acceleration[i] * (1.0 + ROUND),
                 "joint {i}: {acc}"
             );
-            if let (Some(j), true) = (l.jerk, next[i] != 0.0) {
+            if let Some(j) = l.jerk {
+                // Every tick, the landing one and the first at rest (its
+                // acceleration back to 0) included: a Franka aborts on any.
                 let da = (c.acceleration()[i] - a[i]).abs();
                 assert!(da <= j[i] * TS * (1.0 + 1e-9), "joint {i}: Δa {da}");
+                if next[i] == 0.0 {
+                    let last = c.acceleration()[i].abs();
+                    assert!(last <= j[i] * TS * (1.0 + 1e-9), "joint {i}: lands at {last}");
+                }
             }
         }
     }
@@ -214,4 +221,40 @@ fn bad_input_and_bad_limits_are_typed_errors() {
     assert_eq!(field(limits(None), 0.0), "ts");
     let e: ConfigError = VelocityCommand::new(limits(None), f64::NAN).unwrap_err();
     assert!(e.to_string().contains("`ts`"), "{e}");
+}
+
+#[test]
+fn a_stop_at_a_frankas_rate_keeps_its_jerk_limit_to_rest() {
+    // Franka's FCI at 1 kHz aborts on any step of the acceleration beyond
+    // jmax Ts, the last one of a stop included.
+    let ts = 0.001;
+    let l = CommandLimits {
+        velocity: SVector::repeat(2.6),
+        acceleration: SVector::repeat(9.0),
+        jerk: Some(SVector::from([4500.0, 3375.0, 4500.0, 4500.0, 4500.0, 4500.0, 4500.0])),
+    };
+    let mut g = common::random::Rng::new(17);
+    for _ in 0..200 {
+        let mut c = VelocityCommand::new(l, ts).unwrap();
+        let qdd = SVector::<f64, 7>::from_fn(|_, _| 20.0 * g.normal());
+        for _ in 0..(1 + (g.uniform() * 400.0) as usize) {
+            c.update(&qdd).unwrap();
+        }
+        let mut prev = *c.acceleration();
+        let mut ticks = 0;
+        while !c.at_rest() {
+            c.stop();
+            ticks += 1;
+            assert!(ticks < 100_000, "never came to rest");
+            let a = *c.acceleration();
+            for i in 0..7 {
+                let j = l.jerk.unwrap()[i] * ts * (1.0 + 1e-9);
+                assert!((a[i] - prev[i]).abs() <= j, "joint {i}: Δa {}", a[i] - prev[i]);
+                if c.command()[i] == 0.0 {
+                    assert!(a[i].abs() <= j, "joint {i} lands at {}", a[i]);
+                }
+            }
+            prev = a;
+        }
+    }
 }

@@ -1,0 +1,68 @@
+"""A Franka through its own protocol (issue 28, first step): `asmc.robots.franka`
+drives franka-sim — Franka's wire protocol on MuJoCo, with its motion limits
+and communication constraints enforced, on 127.0.0.1, started and stopped
+here — with pylibfranka at 1 kHz: the arm moved home, the approach to a
+virtual plate, the circle held at −15 N, every cycle counted, a clean
+finish; a bad host gives a clear error. The server's environment is made on
+first use (`asmc.robots.franka_sim.env_dir`)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import asmc
+from asmc.robots import franka
+from asmc.robots.franka_sim import FrankaSim, port_open
+from asmc.sim import Scenario
+from asmc.sim.runner import reference_path
+
+
+@pytest.fixture(scope="module")
+def sim(tmp_path_factory):
+    log = tmp_path_factory.mktemp("franka") / "server.log"
+    with FrankaSim(log=log) as server:
+        yield server
+    assert not port_open(), "franka-sim still listens after the test"
+
+
+def controller() -> tuple[asmc.Asmc, asmc.Chain, dict]:
+    s = Scenario.load("circle-panda")
+    chain = s.build()[0].arm.chain()
+    return asmc.Asmc(chain, s.controller_config()), chain, s.reference
+
+
+def test_a_bad_host_is_a_clear_error():
+    ctl, chain, _ = controller()
+    with pytest.raises(franka.FrankaError, match=r"could not connect to the Franka at 127\.0\.0\.2"):
+        franka.run("127.0.0.2", ctl, chain, lambda t, p0: p0, 1.0, realtime=False)
+
+
+def test_the_circle_on_a_virtual_plate_at_1_khz(sim):
+    ctl, chain, spec = controller()
+    paths = {}
+
+    def reference(t, p0):
+        if "path" not in paths:
+            paths["path"] = reference_path(spec, p0)
+        return paths["path"](t)
+
+    run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False)
+    assert run.stop is None, f"{run.stop}\n{sim.tail()}"
+    # 20 s of control (1000 ticks) after the move home, every cycle counted.
+    assert len(run.t) == 1000
+    assert run.cycles >= 20_000 and run.cycles == len(run.compute)
+    assert run.lost <= 2, f"{run.lost} cycles lost ({run.late} late)"
+    # The approach finds the plate 5 mm below; then −15 N is held.
+    contact = np.array(run.contact)
+    assert contact[250:].all(), "contact lost"
+    assert run.fz_error_rms(ctl.config["targets.fz_ref"], since=5.0) <= 2.0
+    wrench = np.array(run.wrench)
+    assert np.abs(wrench[250:, :2]).max() <= ctl.config["targets.fx_max"]
+    # The budget: the Python cycle (readOnce to writeOnce) against 1 ms.
+    compute = np.array(run.compute)
+    print(
+        f"cycle p50 {1e6 * np.percentile(compute, 50):.0f} µs, p99 {1e6 * np.percentile(compute, 99):.0f} µs, "
+        f"max {1e6 * compute.max():.0f} µs; {run.late} late of {run.cycles}"
+    )
+    assert np.percentile(compute, 50) < 1e-3
