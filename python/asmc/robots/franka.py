@@ -152,6 +152,7 @@ def command(chain: asmc.Chain, ts: float) -> asmc.VelocityCommand:
     from asmc.sim import arms
 
     panda = arms.load("panda")
+    assert panda.max_acceleration is not None and panda.max_jerk is not None  # the Panda publishes both
     acc = MARGIN * np.minimum(FR3_ACCELERATION, panda.max_acceleration)
     jerk = MARGIN * np.minimum(FR3_JERK, panda.max_jerk)
     return asmc.VelocityCommand(chain, ts, acc, max_jerk=jerk)

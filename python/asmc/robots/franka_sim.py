@@ -7,11 +7,10 @@ so it lives in an environment of its own, as a robot is a machine of its
 own: a venv made on first use and reused after, at :func:`env_dir`
 (``$ASMC_FRANKA_SIM_ENV``, default ``~/.cache/asmc/franka-sim-VERSION``).
 The arm is the project's Panda: its MJCF is written by that environment's
-MuJoCo from ``urdf/panda.urdf`` (``_franka_sim_mjcf.py``: no collisions
+MuJoCo from ``urdf/panda.urdf`` (``asmc/data/franka_sim/mjcf.py``: no collisions
 between the simplified links, a real arm's joint armature). The server binds
-127.0.0.1 only (``_franka_sim_server.py``). Both helper scripts run with
-``python -P``: this module's own name would otherwise shadow the
-``franka_sim`` package.
+127.0.0.1 only (``asmc/data/franka_sim/server.py``). Both helper scripts run with
+``python -P`` (no script directory on the path).
 
 Example::
 
@@ -34,7 +33,9 @@ from pathlib import Path
 VERSION = "1.1.7"
 #: Franka's command port (libfranka connects to it; it cannot be changed).
 COMMAND_PORT = 1337
-_HERE = Path(__file__).resolve().parent
+#: The scripts franka-sim's own Python runs (not modules of asmc: they
+#: import franka-sim's packages).
+_SCRIPTS = Path(__file__).resolve().parents[1] / "data" / "franka_sim"
 
 
 class FrankaSimError(RuntimeError):
@@ -81,7 +82,7 @@ def write_mjcf(out: Path, urdf: Path | None = None) -> Path:
     python = ensure_env()
     urdf = urdf or _panda_urdf()
     r = subprocess.run(
-        [str(python), "-P", str(_HERE / "_franka_sim_mjcf.py"), str(urdf), str(out)], capture_output=True, text=True
+        [str(python), "-P", str(_SCRIPTS / "mjcf.py"), str(urdf), str(out)], capture_output=True, text=True
     )
     if r.returncode != 0:
         raise FrankaSimError(f"could not write the MJCF from {urdf}: {r.stderr[-2000:]}")
@@ -133,7 +134,7 @@ class FrankaSim:
         self.log_path = self.log_path or env / "server.log"
         log = open(self.log_path, "w")  # the process keeps it
         self.process = subprocess.Popen(
-            [str(python), "-P", str(_HERE / "_franka_sim_server.py")],
+            [str(python), "-P", str(_SCRIPTS / "server.py")],
             stdout=log,
             stderr=subprocess.STDOUT,
             env={**os.environ, "FR3_MJCF": str(mjcf)},

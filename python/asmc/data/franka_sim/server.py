@@ -3,7 +3,7 @@
 limits and communication constraints enforced, no gripper. The arm's MJCF
 comes from ``$FR3_MJCF``.
 
-    python _franka_sim_server.py
+    python server.py
 """
 
 import logging

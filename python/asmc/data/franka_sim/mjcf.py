@@ -4,7 +4,7 @@ between the arm's simplified link shapes (they fold the arm during the
 server's settle) and a joint armature like a real arm's (0.1 kg·m²: without
 it the server's velocity servo is unstable at 1 ms).
 
-    python _franka_sim_mjcf.py URDF OUT.xml
+    python mjcf.py URDF OUT.xml
 """
 
 import sys
