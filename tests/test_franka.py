@@ -22,10 +22,10 @@ from asmc.sim.runner import reference_path
 pytestmark = pytest.mark.realtime
 
 
-@pytest.fixture(scope="module")
-def sim(tmp_path_factory):
-    log = tmp_path_factory.mktemp("franka") / "server.log"
-    with FrankaSim(log=log) as server:
+@pytest.fixture
+def sim(tmp_path):
+    """franka-sim for one test (the CLI's test starts its own)."""
+    with FrankaSim(log=tmp_path / "server.log") as server:
         yield server
     assert not port_open(), "franka-sim still listens after the test"
 
@@ -70,3 +70,24 @@ def test_the_circle_on_a_virtual_plate_at_1_khz(sim):
         f"max {1e6 * compute.max():.0f} µs; {run.late} late of {run.cycles}"
     )
     assert np.percentile(compute, 50) < 1e-3
+
+
+def test_asmc_robot_franka_sim_records_a_log_that_reads_back(tmp_path, capsys):
+    from asmc.robots.cli import main
+    from asmc.sim.logs import read
+
+    log = tmp_path / "franka.mcap"
+    assert main(["franka", "127.0.0.1", "circle-panda", "--sim", "--duration", "4", "--record", str(log)]) == 0
+    out = capsys.readouterr().out
+    assert "0 lost" in out or " lost)" in out
+    traces, limits, meta = read(log)
+    assert len(traces.t) == 200 and meta["robot"] == "franka" and limits.fz_ref == -15.0
+    assert np.isfinite(traces.command).all()
+    assert not port_open(), "franka-sim left running"
+
+
+def test_asmc_robot_refuses_a_scenario_of_another_arm(capsys):
+    from asmc.robots.cli import main
+
+    assert main(["franka", "127.0.0.1", "circle"]) == 2
+    assert "a sawyer scenario" in capsys.readouterr().err

@@ -164,7 +164,7 @@ def run(
     mcap_path = Path(record) if record is not None else None
     if mcap_path is not None:
         mcap_path.parent.mkdir(parents=True, exist_ok=True)
-        meta = _metadata(s, cfg, limits) | {"friction_json": json.dumps(scene.contact_friction())}
+        meta = metadata_of(s, cfg, limits) | {"friction_json": json.dumps(scene.contact_friction())}
         rec = asmc.Recorder(str(mcap_path), meta, chain=chain)
     events = _events(s, parts)
     springs = None  # the plate's stiffness last set
@@ -278,7 +278,8 @@ def _tared_driver(
     return driver
 
 
-def _metadata(s: Scenario, cfg: asmc.AsmcConfig | asmc.AdmittanceConfig, limits: Limits) -> dict[str, str]:
+def metadata_of(s: Scenario, cfg: asmc.AsmcConfig | asmc.AdmittanceConfig, limits: Limits) -> dict[str, str]:
+    """A run's MCAP metadata: what `asmc-sim report` and `render` read back."""
     return {
         "scenario": s.name,
         "controller": s.controller,
