@@ -120,7 +120,10 @@ fn ramp(
                 assert!(da <= j[i] * TS * (1.0 + 1e-9), "joint {i}: Δa {da}");
                 if next[i] == 0.0 {
                     let last = c.acceleration()[i].abs();
-                    assert!(last <= j[i] * TS * (1.0 + 1e-9), "joint {i}: lands at {last}");
+                    assert!(
+                        last <= j[i] * TS * (1.0 + 1e-9),
+                        "joint {i}: lands at {last}"
+                    );
                 }
             }
         }
@@ -231,7 +234,9 @@ fn a_stop_at_a_frankas_rate_keeps_its_jerk_limit_to_rest() {
     let l = CommandLimits {
         velocity: SVector::repeat(2.6),
         acceleration: SVector::repeat(9.0),
-        jerk: Some(SVector::from([4500.0, 3375.0, 4500.0, 4500.0, 4500.0, 4500.0, 4500.0])),
+        jerk: Some(SVector::from([
+            4500.0, 3375.0, 4500.0, 4500.0, 4500.0, 4500.0, 4500.0,
+        ])),
     };
     let mut g = common::random::Rng::new(17);
     for _ in 0..200 {
@@ -249,7 +254,11 @@ fn a_stop_at_a_frankas_rate_keeps_its_jerk_limit_to_rest() {
             let a = *c.acceleration();
             for i in 0..7 {
                 let j = l.jerk.unwrap()[i] * ts * (1.0 + 1e-9);
-                assert!((a[i] - prev[i]).abs() <= j, "joint {i}: Δa {}", a[i] - prev[i]);
+                assert!(
+                    (a[i] - prev[i]).abs() <= j,
+                    "joint {i}: Δa {}",
+                    a[i] - prev[i]
+                );
                 if c.command()[i] == 0.0 {
                     assert!(a[i].abs() <= j, "joint {i} lands at {}", a[i]);
                 }
