@@ -86,6 +86,38 @@ def test_asmc_robot_franka_sim_records_a_log_that_reads_back(tmp_path, capsys):
     assert not port_open(), "franka-sim left running"
 
 
+def test_a_server_that_dies_mid_run_is_a_clear_stop_and_a_complete_log(tmp_path):
+    import threading
+
+    from asmc.sim.logs import read
+    from asmc.sim.runner import limits_of, metadata_of
+
+    s = Scenario.load("circle-panda")
+    ctl, chain, spec = controller()
+    log = tmp_path / "dies.mcap"
+    recorder = asmc.Recorder(str(log), metadata_of(s, s.controller_config(), limits_of(s, ctl)), chain=chain)
+    paths = {}
+
+    def reference(t, p0):
+        if "path" not in paths:
+            paths["path"] = reference_path(spec, p0)
+        return paths["path"](t)
+
+    with FrankaSim(log=tmp_path / "server.log") as sim:
+        # Killed during the control (the move home takes about 4 s).
+        killer = threading.Timer(8.0, sim.process.kill)
+        killer.start()
+        run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False, recorder=recorder)
+        killer.join()
+    recorder.log(run.t[-1], "error", f"stopped: {run.stop}")
+    recorder.close()
+    assert run.stop is not None and "NetworkException" in run.stop and "Timeout" in run.stop, run.stop
+    assert 50 < len(run.t) < 1000
+    traces, _, _ = read(log)
+    assert len(traces.t) == len(run.t)  # every tick the controller ran is in the log
+    assert any("NetworkException" in f for f in traces.faults), traces.faults
+
+
 def test_asmc_robot_refuses_a_scenario_of_another_arm(capsys):
     from asmc.robots.cli import main
 
