@@ -72,6 +72,29 @@ def test_the_circle_on_a_virtual_plate_at_1_khz(sim):
     assert np.percentile(compute, 50) < 1e-3
 
 
+def test_a_virtual_obstacle_is_yielded_to_within_the_lateral_bound(sim):
+    """A wall across the circle 120 mm behind the start (the circle reaches
+    160 mm): the inequality rows hold the lateral force at Fmax (20 N) —
+    measured 20.7 N read; the simulation's full-length runs are asserted at
+    Fmax + 0.5 N — while Fz stays held."""
+    ctl, chain, spec = controller()
+    paths = {}
+
+    def reference(t, p0):
+        if "path" not in paths:
+            paths["path"] = reference_path(spec, p0)
+        return paths["path"](t)
+
+    run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False, wall=-0.12)
+    assert run.stop is None, f"{run.stop}\n{sim.tail()}"
+    wrench, contact = np.array(run.wrench), np.array(run.contact)
+    lateral = np.abs(wrench[contact, :2]).max()
+    fmax = ctl.config["targets.fx_max"]
+    assert fmax - 5.0 < lateral <= fmax + 1.0, lateral  # the wall was met, and yielded to
+    assert run.fz_error_rms(ctl.config["targets.fz_ref"], since=5.0) <= 2.0
+    assert run.lost <= 20
+
+
 def test_asmc_robot_franka_sim_records_a_log_that_reads_back(tmp_path, capsys):
     from asmc.robots.cli import main
     from asmc.sim.logs import read

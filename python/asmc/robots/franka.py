@@ -111,13 +111,15 @@ def run(
     duration: float,
     *,
     plate_gap: float = 0.005,
+    wall: float | None = None,
     realtime: bool = True,
     recorder: asmc.Recorder | None = None,
 ) -> FrankaRun:
     """Drive the Franka at `host` with `controller` (its ``posture.q0`` the
     home it moves to first) for `duration` s of control, the reference
     `reference(t, p0)` (p0: the tool pose at home), pressing on a virtual
-    plate `plate_gap` m below the tool at home. `realtime`: libfranka's
+    plate `plate_gap` m below the tool at home (with a `wall` across x at
+    that offset from the tool at home, :class:`VirtualPlate`). `realtime`: libfranka's
     real-time check (off against franka-sim on a kernel without real-time
     scheduling). Raises :class:`FrankaError` if it cannot connect or start;
     a stop during the run ends it (``FrankaRun.stop``), the arm at rest."""
@@ -134,7 +136,7 @@ def run(
     try:
         active = robot.start_joint_velocity_control(pf.ControllerMode.JointImpedance)
         _move_home(active, fine, home, out)
-        _control(active, fine, driver, chain, reference, home, duration, plate_gap, out, recorder)
+        _control(active, fine, driver, chain, reference, duration, (plate_gap, wall), out, recorder)
     except Exception as e:  # libfranka's ControlException, a comm violation, …
         out.stop = out.stop or f"{type(e).__name__}: {e}"
     finally:
@@ -195,12 +197,12 @@ def _move_home(active, fine: asmc.VelocityCommand, home: np.ndarray, out: Franka
     raise FrankaError("the arm did not reach the home posture in 30 s")
 
 
-def _control(active, fine, driver, chain, reference, home, duration, plate_gap, out, recorder) -> None:
+def _control(active, fine, driver, chain, reference, duration, plate, out, recorder) -> None:
     """The controller's run, then the ramp to rest and motion_finished."""
     state, started = _cycle(active, out)
     q0 = np.array(state.q)
     p0 = chain.kinematics(q0).pose_vector
-    plate = VirtualPlate(chain, q0, gap=plate_gap)
+    plate = VirtualPlate(chain, q0, gap=plate[0], wall=plate[1])
     driver.hold(fine.command)
     qdd = np.zeros(len(q0))
     ticks = round(duration / (CYCLE * CYCLES_PER_TICK))

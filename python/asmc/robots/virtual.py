@@ -42,10 +42,18 @@ class VirtualPlate:
     slip: float = 0.005
     #: Torque per radian of the tool's tilt from the plate's normal, N·m/rad.
     tilt_stiffness: float = 27.0
+    #: An obstacle: a wall across base x at this offset from the tool tip at
+    #: `q0` (m; None: none) that pushes the tool back along −x (+x for a
+    #: negative offset) with `wall_stiffness` N/m once it passes.
+    wall: float | None = None
+    wall_stiffness: float = 2000.0
     height: float = field(init=False)
+    x0: float = field(init=False)
 
     def __post_init__(self) -> None:
-        self.height = float(self.chain.kinematics(np.asarray(self.q0, dtype=float)).position[2]) - self.gap
+        p = self.chain.kinematics(np.asarray(self.q0, dtype=float)).position
+        self.height = float(p[2]) - self.gap
+        self.x0 = float(p[0])
 
     def depth(self, q: np.ndarray) -> float:
         """How far the tool tip is below the plate's top, m (≤ 0: above)."""
@@ -67,4 +75,8 @@ class VirtualPlate:
         lateral = -self.friction * normal * slide / max(speed, self.slip)
         tool_z = k.rotation[:, 2]
         torque = self.tilt_stiffness * np.cross(tool_z, np.array([0.0, 0.0, -1.0]))
+        if self.wall is not None:
+            into = (p[0] - (self.x0 + self.wall)) * np.sign(self.wall)
+            if into > 0.0:
+                lateral = lateral - np.sign(self.wall) * np.array([self.wall_stiffness * into, 0.0])
         return np.array([lateral[0], lateral[1], normal, *torque]), p
