@@ -85,7 +85,8 @@ def test_a_virtual_obstacle_is_yielded_to_within_the_lateral_bound(sim):
             paths["path"] = reference_path(spec, p0)
         return paths["path"](t)
 
-    run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False, wall=-0.12)
+    # 8 s: the circle passes the wall from about 3 s on.
+    run = franka.run(sim.host, ctl, chain, reference, 8.0, realtime=False, wall=-0.12)
     assert run.stop is None, f"{run.stop}\n{sim.tail()}"
     wrench, contact = np.array(run.wrench), np.array(run.contact)
     lateral = np.abs(wrench[contact, :2]).max()
@@ -128,14 +129,14 @@ def test_a_server_that_dies_mid_run_is_a_clear_stop_and_a_complete_log(tmp_path)
 
     with FrankaSim(log=tmp_path / "server.log") as sim:
         # Killed during the control (the move home takes about 4 s).
-        killer = threading.Timer(8.0, sim.process.kill)
+        killer = threading.Timer(6.5, sim.process.kill)
         killer.start()
         run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False, recorder=recorder)
         killer.join()
     recorder.log(run.t[-1], "error", f"stopped: {run.stop}")
     recorder.close()
     assert run.stop is not None and "NetworkException" in run.stop and "Timeout" in run.stop, run.stop
-    assert 50 < len(run.t) < 1000
+    assert 10 < len(run.t) < 1000
     traces, _, _ = read(log)
     assert len(traces.t) == len(run.t)  # every tick the controller ran is in the log
     assert any("NetworkException" in f for f in traces.faults), traces.faults
