@@ -36,6 +36,19 @@ def controller() -> tuple[asmc.Asmc, asmc.Chain, dict]:
     return asmc.Asmc(chain, s.controller_config()), chain, s.reference
 
 
+def circle_reference(spec: dict):
+    """The scenario's reference as `franka.run` takes it, `(t, p0)`, the path
+    made from the pose at home on the first call."""
+    paths = {}
+
+    def reference(t, p0):
+        if "path" not in paths:
+            paths["path"] = reference_path(spec, p0)
+        return paths["path"](t)
+
+    return reference
+
+
 def test_a_bad_host_is_a_clear_error():
     ctl, chain, _ = controller()
     with pytest.raises(franka.FrankaError, match=r"could not connect to the Franka at 127\.0\.0\.2"):
@@ -44,12 +57,7 @@ def test_a_bad_host_is_a_clear_error():
 
 def test_the_circle_on_a_virtual_plate_at_1_khz(sim):
     ctl, chain, spec = controller()
-    paths = {}
-
-    def reference(t, p0):
-        if "path" not in paths:
-            paths["path"] = reference_path(spec, p0)
-        return paths["path"](t)
+    reference = circle_reference(spec)
 
     run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False)
     assert run.stop is None, f"{run.stop}\n{sim.tail()}"
@@ -59,8 +67,9 @@ def test_the_circle_on_a_virtual_plate_at_1_khz(sim):
     assert run.lost <= 20, f"{run.lost} cycles lost ({run.late} late)"  # measured: 0–1
     # The approach finds the plate 5 mm below; then −15 N is held.
     contact = np.array(run.contact)
-    assert contact[250:].all(), "contact lost"
-    assert run.fz_error_rms(ctl.config["targets.fz_ref"], since=5.0) <= 2.0
+    assert contact[250:].all(), f"contact lost at ticks {np.flatnonzero(~contact[250:])[:5] + 250}"
+    fz = run.fz_error_rms(ctl.config["targets.fz_ref"], since=5.0)
+    assert fz <= 2.0, f"Fz error RMS {fz} N"
     wrench = np.array(run.wrench)
     assert np.abs(wrench[250:, :2]).max() <= ctl.config["targets.fx_max"]
     # The budget: the Python cycle (readOnce to writeOnce) against 1 ms.
@@ -78,12 +87,7 @@ def test_a_virtual_obstacle_is_yielded_to_within_the_lateral_bound(sim):
     measured 20.7 N read; the simulation's full-length runs are asserted at
     Fmax + 0.5 N — while Fz stays held."""
     ctl, chain, spec = controller()
-    paths = {}
-
-    def reference(t, p0):
-        if "path" not in paths:
-            paths["path"] = reference_path(spec, p0)
-        return paths["path"](t)
+    reference = circle_reference(spec)
 
     # 8 s: the circle passes the wall from about 3 s on.
     run = franka.run(sim.host, ctl, chain, reference, 8.0, realtime=False, wall=-0.12)
@@ -120,12 +124,7 @@ def test_a_server_that_dies_mid_run_is_a_clear_stop_and_a_complete_log(tmp_path)
     ctl, chain, spec = controller()
     log = tmp_path / "dies.mcap"
     recorder = asmc.Recorder(str(log), metadata_of(s, s.controller_config(), limits_of(s, ctl)), chain=chain)
-    paths = {}
-
-    def reference(t, p0):
-        if "path" not in paths:
-            paths["path"] = reference_path(spec, p0)
-        return paths["path"](t)
+    reference = circle_reference(spec)
 
     with FrankaSim(log=tmp_path / "server.log") as sim:
         # Killed during the control (the move home takes about 4 s).
