@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import asmc
-from asmc.robots import franka
+from asmc.robots import fr3, franka, franka_sim
 from asmc.robots.franka_sim import FrankaSim, port_open
 from asmc.sim import Scenario
 from asmc.sim.runner import reference_path
@@ -28,6 +28,11 @@ def sim(tmp_path):
     with FrankaSim(log=tmp_path / "server.log") as server:
         yield server
     assert not port_open(), "franka-sim still listens after the test"
+
+
+def on_sim(ctl) -> franka.Setup:
+    """The setup for franka-sim (its flange is link7's frame)."""
+    return franka.Setup.for_controller(ctl, flange=franka_sim.FLANGE)
 
 
 def controller() -> tuple[asmc.Asmc, asmc.Chain, dict]:
@@ -59,7 +64,7 @@ def test_the_circle_on_a_virtual_plate_at_1_khz(sim):
     ctl, chain, spec = controller()
     reference = circle_reference(spec)
 
-    run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False)
+    run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False, setup=on_sim(ctl))
     assert run.stop is None, f"{run.stop}\n{sim.tail()}"
     # 20 s of control (1000 ticks) after the move home, every cycle counted.
     assert len(run.t) == 1000
@@ -90,7 +95,7 @@ def test_a_virtual_obstacle_is_yielded_to_within_the_lateral_bound(sim):
     reference = circle_reference(spec)
 
     # 8 s: the circle passes the wall from about 3 s on.
-    run = franka.run(sim.host, ctl, chain, reference, 8.0, realtime=False, wall=-0.12)
+    run = franka.run(sim.host, ctl, chain, reference, 8.0, realtime=False, wall=-0.12, setup=on_sim(ctl))
     assert run.stop is None, f"{run.stop}\n{sim.tail()}"
     wrench, contact = np.array(run.wrench), np.array(run.contact)
     lateral = np.abs(wrench[contact, :2]).max()
@@ -130,7 +135,7 @@ def test_a_server_that_dies_mid_run_is_a_clear_stop_and_a_complete_log(tmp_path)
         # Killed during the control (the move home takes about 4 s).
         killer = threading.Timer(6.5, sim.process.kill)
         killer.start()
-        run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False, recorder=recorder)
+        run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False, recorder=recorder, setup=on_sim(ctl))
         killer.join()
     recorder.log(run.t[-1], "error", f"stopped: {run.stop}")
     recorder.close()
@@ -146,3 +151,61 @@ def test_asmc_robot_refuses_a_scenario_of_another_arm(capsys):
 
     assert main(["franka", "127.0.0.1", "circle"]) == 2
     assert "a sawyer scenario" in capsys.readouterr().err
+
+
+def test_the_setup_is_checked_at_rest_and_the_robots_estimate_is_a_wrench_source(sim):
+    """The URDF's tool against the tool pose the robot reports: with the
+    real arm's flange (``panda_link8``) franka-sim's ``O_T_EE`` is 107 mm
+    off (it reports link7 as the flange), and the run is refused before
+    any motion. With its own flange the frames agree, and with the robot's
+    estimate as the source (franka-sim's is zero) the controller reads
+    that zero and stays in its approach."""
+    ctl, chain, spec = controller()
+    with pytest.raises(franka.FrankaError, match=r"107\.0 mm .*\(Setup\.flange"):
+        franka.run(sim.host, ctl, chain, lambda t, p0: p0, 1.0, realtime=False)
+    run = franka.run(
+        sim.host, ctl, chain, circle_reference(spec), 1.0, realtime=False, setup=on_sim(ctl), wrench="estimated"
+    )
+    assert run.stop is None, f"{run.stop}\n{sim.tail()}"
+    assert len(run.t) == 50 and not any(run.contact)
+    np.testing.assert_array_equal(np.array(run.wrench), 0.0)
+
+
+def test_a_joint_driven_to_its_stop_keeps_the_fcis_envelope(sim):
+    """Joint 7 pushed towards its stop at full acceleration through
+    `franka.Command`, franka-sim's motion limits enforced: it slows inside
+    the FR3's position-dependent velocity limit and stops short of the
+    stop, the motion finishing cleanly (without the envelope this is
+    ``joint_motion_generator_velocity_limits_violation``: measured while
+    writing this test)."""
+    import pylibfranka as pf
+
+    chain = Scenario.load("circle-panda").build()[0].arm.chain()
+    robot = pf.Robot(sim.host, pf.RealtimeConfig.kIgnore)
+    active = robot.start_joint_velocity_control(pf.ControllerMode.JointImpedance)
+    cmd = franka.Command(chain)
+    push = np.zeros(7)
+    push[6] = 100.0
+    fastest, q = 0.0, None
+    try:
+        for n in range(2500):
+            state, _ = active.readOnce()
+            q = np.array(state.q)
+            if n == 0:
+                cmd.hold(np.array(state.dq_d))
+            v = cmd.update(q, push) if n >= franka.START_HOLD else cmd.velocity
+            fastest = max(fastest, float(v[6]))
+            active.writeOnce(pf.JointVelocities(v.tolist()))
+        while True:  # the ramp to rest, then motion_finished
+            active.readOnce()
+            v = cmd.stop()
+            out = pf.JointVelocities(v.tolist())
+            out.motion_finished = cmd.at_rest
+            active.writeOnce(out)
+            if cmd.at_rest:
+                break
+    finally:
+        robot.stop()
+    stop = min(chain.upper_limits[6], fr3.POSITION[6, 1])
+    assert fastest > 1.5, fastest  # it did move fast first
+    assert stop - 0.2 < q[6] < stop - franka.STOP_CLEARANCE, (q[6], stop)

@@ -1,10 +1,12 @@
 """``asmc-robot``: a scenario's controller and reference on a real arm.
 
-    asmc-robot franka HOST SCENARIO [--set KEY=VALUE …] [--duration S] [--record FILE] [--sim]
+    asmc-robot franka HOST SCENARIO [--set KEY=VALUE …] [--duration S] [--record FILE]
+                                    [--wrench virtual|estimated] [--sim]
 
 ``franka``: a Franka (FR3, Panda) at ``HOST`` through libfranka
 (:mod:`asmc.robots.franka`), pressing on a virtual plate
-(:mod:`asmc.robots.virtual`) until the wrench source is the arm's own. The
+(:mod:`asmc.robots.virtual`, the default) or on what it touches, read
+from the arm's own estimate ``O_F_ext_hat_K`` (``--wrench estimated``). The
 scenario must be a Panda's (``robot = "panda"``: ``circle-panda``,
 ``obstacle-mid-panda``). ``--sim`` starts franka-sim on 127.0.0.1 (its
 environment made on first use: :func:`asmc.robots.franka_sim.env_dir`) and
@@ -23,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 import asmc
+from asmc.robots.franka import WRENCH_SOURCES
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -34,6 +37,12 @@ def main(argv: list[str] | None = None) -> int:
     fr.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scenario key")
     fr.add_argument("--duration", type=float, default=None, help="seconds of control (default: the scenario's)")
     fr.add_argument("--record", default=None, metavar="FILE", help="write the run's MCAP log")
+    fr.add_argument(
+        "--wrench",
+        choices=WRENCH_SOURCES,
+        default="virtual",
+        help="the wrench: a virtual plate (default) or the robot's estimate O_F_ext_hat_K",
+    )
     fr.add_argument("--plate-gap", type=float, default=0.005, help="the virtual plate below the tool at home, m")
     fr.add_argument("--sim", action="store_true", help="start franka-sim on 127.0.0.1 for the run")
     args = parser.parse_args(argv)
@@ -41,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _franka(args: argparse.Namespace) -> int:
-    from asmc.robots import franka
+    from asmc.robots import franka, franka_sim
     from asmc.robots.franka_sim import FrankaSim, FrankaSimError
     from asmc.sim.cli import _overrides
     from asmc.sim.runner import limits_of, metadata_of, reference_path
@@ -83,6 +92,8 @@ def _franka(args: argparse.Namespace) -> int:
                 plate_gap=args.plate_gap,
                 realtime=not args.sim,
                 recorder=recorder,
+                setup=franka.Setup.for_controller(ctl, flange=franka_sim.FLANGE if args.sim else "panda_link8"),
+                wrench=args.wrench,
             )
     except (franka.FrankaError, FrankaSimError) as e:
         print(f"asmc-robot: {e}", file=sys.stderr)

@@ -24,9 +24,18 @@ libfranka error, the command ramps to zero within the limits and the
 motion ends with ``motion_finished``. An error is reported as it came;
 automatic error recovery is never called.
 
-This first version drives the plate of :mod:`asmc.robots.virtual` (a
-robot without a wrench estimate, as ``franka-sim``); ``O_F_ext_hat_K`` as
-the wrench source is :func:`estimated_wrench`.
+**Setup.** Before it moves, the robot is given its collision
+thresholds, the tool's load and the tool frame (:class:`Setup`), and the
+tool pose it then reports is checked against the URDF's
+(:func:`check_frames`): a URDF that is not the arm's is refused at rest.
+
+**The wrench** is the robot's own estimate ``O_F_ext_hat_K``
+(:func:`estimated_wrench`) or, where the robot has none (``franka-sim``),
+a virtual plate (:mod:`asmc.robots.virtual`).
+
+**Near a joint's stop** the FCI's velocity limit shrinks
+(:mod:`asmc.robots.fr3`); :class:`Command` keeps to it, so a joint driven
+towards its stop slows and stops short of it.
 """
 
 from __future__ import annotations
@@ -38,6 +47,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import asmc
+from asmc.robots import fr3
+from asmc.robots import tool as tool_
 from asmc.robots.virtual import VirtualPlate
 
 #: The FCI's cycle, s.
@@ -46,14 +57,13 @@ CYCLE = 0.001
 CYCLES_PER_TICK = 20
 #: The joints' speed towards the home posture, rad/s.
 HOME_SPEED = 0.3
-#: Joint acceleration (rad/s²) and jerk (rad/s³) limits a command must keep,
-#: for an FR3 and a Panda alike: the element-wise smaller of the FR3's
-#: (10 rad/s², 5000 rad/s³ on every joint: Franka's FR3 "Robot and interface
-#: specifications", as franka-sim's ``limits/tables.py`` enforces them) and
-#: the Panda's (libfranka's ``kMaxJointAcceleration``, ``kMaxJointJerk``,
-#: ``asmc/data/arms/panda.toml``), times :data:`MARGIN`.
-FR3_ACCELERATION = (10.0,) * 7
-FR3_JERK = (5000.0,) * 7
+#: Position kept from the joints' stops by the velocity envelope, rad.
+STOP_CLEARANCE = 0.03
+#: The time the 1 kHz command takes to come back inside the envelope, s.
+BRAKE = 0.005
+#: The share of the command's acceleration limit a joint brakes with
+#: towards a stop (the rest is room for the jerk limit and the controller).
+BRAKE_SHARE = 0.5
 #: Cycles the motion holds its first command (the last one, ``dq_d``)
 #: before it changes: measured against franka-sim, a change in the first
 #: cycle or two trips the acceleration-discontinuity reflex even within the
@@ -64,8 +74,107 @@ START_HOLD = 3
 MARGIN = 0.9
 
 
+#: States read after the robot first reports a new EE frame, before the
+#: tool pose it reports is taken (franka-sim updates ``O_T_EE`` a cycle
+#: after ``F_T_EE``).
+SETTLE_STATES = 10
+#: Where the controller's wrench comes from (:func:`run`).
+WRENCH_SOURCES = ("virtual", "estimated")
+#: libfranka's examples' collision thresholds (``examples/examples_common``
+#: callers, e.g. ``generate_joint_velocity_motion.cpp``): joint torques,
+#: N·m, and Cartesian forces and torques, N and N·m. Contact above them
+#: is a reflex (the motion aborts).
+EXAMPLE_TORQUE_THRESHOLDS = (20.0, 20.0, 18.0, 18.0, 16.0, 14.0, 12.0)
+EXAMPLE_FORCE_THRESHOLDS = (20.0, 20.0, 20.0, 25.0, 25.0, 25.0)
+#: The tool frame the robot reports (``O_T_EE``) must be the chain's tool
+#: to within this, m and rad, or the URDF is not this arm's.
+FRAME_TOLERANCE = (1e-3, 1e-2)
+
+
 class FrankaError(RuntimeError):
     """The run could not start or was stopped; the message says why."""
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What is set on the robot before it moves: the collision thresholds
+    (``setCollisionBehavior``; lower = upper, N·m and N), the tool's load
+    (``setLoad``: mass, kg, centre of mass in the flange frame, m, inertia,
+    kg·m²) and the end-effector frame (``setEE``: the tool frame in the
+    flange frame, so that the robot's ``O_T_EE`` and ``O_F_ext_hat_K`` are
+    the chain's tool's). :meth:`for_controller` makes the defaults."""
+
+    torque_thresholds: tuple[float, ...]
+    force_thresholds: tuple[float, ...]
+    tool: tool_.Tool
+    #: The URDF link that is the robot's flange frame F: ``panda_link8`` on a
+    #: real arm; franka-sim reports ``link7``'s pose as the flange.
+    flange: str = "panda_link8"
+
+    @classmethod
+    def for_controller(cls, controller: asmc.Asmc | asmc.Admittance, flange: str = "panda_link8") -> Setup:
+        """The defaults for `controller` on the project's Panda: libfranka's
+        example thresholds (:data:`EXAMPLE_TORQUE_THRESHOLDS`,
+        :data:`EXAMPLE_FORCE_THRESHOLDS`) scaled up, all by one factor,
+        until every force threshold is at least twice the largest force
+        the controller holds or allows (``|Fz,ref|``, the lateral bounds):
+        pressing is contact the robot must not take for a collision. The
+        tool and its load are the URDF's (:func:`asmc.robots.tool.from_urdf`)."""
+        from asmc.sim import arms
+
+        targets = controller.force_targets
+        largest = max(abs(v) for v in targets.values())
+        scale = max(1.0, 2.0 * largest / min(EXAMPLE_FORCE_THRESHOLDS))
+        panda = arms.load("panda")
+        return cls(
+            tuple(scale * t for t in EXAMPLE_TORQUE_THRESHOLDS),
+            tuple(scale * f for f in EXAMPLE_FORCE_THRESHOLDS),
+            tool_.from_urdf(panda.urdf, panda.base, flange, panda.tip),
+            flange,
+        )
+
+    def apply(self, robot):
+        """Set it all on a ``pylibfranka.Robot`` (not in motion); the first
+        state that reports the new EE frame."""
+        robot.set_collision_behavior(
+            list(self.torque_thresholds),
+            list(self.torque_thresholds),
+            list(self.force_thresholds),
+            list(self.force_thresholds),
+        )
+        t = self.tool
+        robot.set_load(t.mass, t.com.tolist(), t.inertia.flatten(order="F").tolist())
+        f_t_ne = np.array(robot.read_once().F_T_NE).reshape(4, 4, order="F")
+        robot.set_EE((np.linalg.inv(f_t_ne) @ t.flange_to_tool).flatten(order="F").tolist())
+        # The state that reports the new frame (the next one or two may not yet).
+        deadline = time.monotonic() + 1.0
+        while True:
+            state = robot.read_once()
+            f_t_ee = np.array(state.F_T_EE).reshape(4, 4, order="F")
+            if np.abs(f_t_ee - t.flange_to_tool).max() < 1e-6:
+                for _ in range(SETTLE_STATES):  # and O_T_EE after it (franka-sim: a cycle later)
+                    state = robot.read_once()
+                return state
+            if time.monotonic() > deadline:
+                raise FrankaError(f"the robot does not report the EE frame it was given (F_T_EE {f_t_ee.tolist()})")
+
+
+def check_frames(state, chain: asmc.Chain) -> tuple[float, float]:
+    """The distance (m) and angle (rad) between the robot's end-effector
+    pose ``O_T_EE`` and the chain's tool at the measured q; raises
+    :class:`FrankaError` beyond :data:`FRAME_TOLERANCE`: the URDF is not
+    this arm's, or the EE frame (:class:`Setup`) is not set."""
+    o_t_ee = np.array(state.O_T_EE).reshape(4, 4, order="F")
+    p, r = chain.pose(np.array(state.q))
+    distance = float(np.linalg.norm(o_t_ee[:3, 3] - p))
+    angle = float(np.arccos(np.clip((np.trace(r.T @ o_t_ee[:3, :3]) - 1.0) / 2.0, -1.0, 1.0)))
+    if distance > FRAME_TOLERANCE[0] or angle > FRAME_TOLERANCE[1]:
+        raise FrankaError(
+            f"the robot's end effector (O_T_EE) is {distance * 1e3:.1f} mm and {np.degrees(angle):.2f}° "
+            f"from the URDF's tool at the same joint angles: the URDF is not this arm's, or its flange "
+            f"is not the robot's (Setup.flange)"
+        )
+    return distance, angle
 
 
 @dataclass
@@ -114,6 +223,8 @@ def run(
     wall: float | None = None,
     realtime: bool = True,
     recorder: asmc.Recorder | None = None,
+    setup: Setup | None = None,
+    wrench: str = "virtual",
 ) -> FrankaRun:
     """Drive the Franka at `host` with `controller` (its ``posture.q0`` the
     home it moves to first) for `duration` s of control, the reference
@@ -121,22 +232,37 @@ def run(
     plate `plate_gap` m below the tool at home (with a `wall` across x at
     that offset from the tool at home, :class:`VirtualPlate`). `realtime`: libfranka's
     real-time check (off against franka-sim on a kernel without real-time
-    scheduling). Raises :class:`FrankaError` if it cannot connect or start;
-    a stop during the run ends it (``FrankaRun.stop``), the arm at rest."""
+    scheduling). `setup` (default :meth:`Setup.for_controller`) is set on
+    the robot first, then its tool frame checked against the chain's
+    (:func:`check_frames`). `wrench`: the source of the wrench, ``"virtual"``
+    (the plate) or ``"estimated"`` (the robot's ``O_F_ext_hat_K``,
+    :func:`estimated_wrench`). Raises :class:`FrankaError` if it cannot
+    connect or start; a stop during the run ends it (``FrankaRun.stop``),
+    the arm at rest."""
     import pylibfranka as pf
 
+    if wrench not in WRENCH_SOURCES:
+        raise FrankaError(f"wrench: {wrench!r} is not one of {', '.join(WRENCH_SOURCES)}")
     try:
         robot = pf.Robot(host, pf.RealtimeConfig.kEnforce if realtime else pf.RealtimeConfig.kIgnore)
     except Exception as e:  # a bad host, a refused connection
         raise FrankaError(f"could not connect to the Franka at {host}: {type(e).__name__}: {e}") from None
-    fine = command(chain, CYCLE)
+    setup = setup or Setup.for_controller(controller)
+    try:
+        check_frames(setup.apply(robot), chain)
+    except FrankaError:
+        raise
+    except Exception as e:  # the robot refused a setting
+        raise FrankaError(f"the Franka at {host} refused its setup: {type(e).__name__}: {e}") from None
+    fine = Command(chain)
     driver = asmc.Driver(controller, command(chain, controller.ts))
     home = np.array(controller.config["posture.q0"], dtype=float)
     out = FrankaRun()
     try:
         active = robot.start_joint_velocity_control(pf.ControllerMode.JointImpedance)
         _move_home(active, fine, home, out)
-        _control(active, fine, driver, chain, reference, duration, (plate_gap, wall), out, recorder)
+        plate = None if wrench == "estimated" else (plate_gap, wall)
+        _control(active, fine, driver, chain, reference, duration, plate, out, recorder)
     except Exception as e:  # libfranka's ControlException, a comm violation, …
         out.stop = out.stop or f"{type(e).__name__}: {e}"
     finally:
@@ -147,17 +273,98 @@ def run(
     return out
 
 
-def command(chain: asmc.Chain, ts: float) -> asmc.VelocityCommand:
-    """The velocity command at period `ts` (s) within the joints' velocity
-    limits (the URDF's), and the acceleration and jerk limits an FR3 and a
-    Panda both accept (:data:`FR3_ACCELERATION`, :data:`FR3_JERK`)."""
+def joint_limits() -> tuple[np.ndarray, np.ndarray]:
+    """The joint acceleration (rad/s²) and jerk (rad/s³) limits an FR3 and
+    a Panda both accept: the element-wise smaller of the FR3's
+    (:data:`asmc.robots.fr3.ACCELERATION`, :data:`~asmc.robots.fr3.JERK`)
+    and the Panda's (libfranka's ``kMaxJointAcceleration``,
+    ``kMaxJointJerk``, ``asmc/data/arms/panda.toml``), times :data:`MARGIN`."""
     from asmc.sim import arms
 
     panda = arms.load("panda")
     assert panda.max_acceleration is not None and panda.max_jerk is not None  # the Panda publishes both
-    acc = MARGIN * np.minimum(FR3_ACCELERATION, panda.max_acceleration)
-    jerk = MARGIN * np.minimum(FR3_JERK, panda.max_jerk)
-    return asmc.VelocityCommand(chain, ts, acc, max_jerk=jerk)
+    return MARGIN * np.minimum(fr3.ACCELERATION, panda.max_acceleration), MARGIN * np.minimum(fr3.JERK, panda.max_jerk)
+
+
+def command(chain: asmc.Chain, ts: float) -> asmc.VelocityCommand:
+    """The velocity command at period `ts` (s) within the joints' velocity
+    limits (the URDF's) and :func:`joint_limits`."""
+    acceleration, jerk = joint_limits()
+    return asmc.VelocityCommand(chain, ts, acceleration, max_jerk=jerk)
+
+
+class Command:
+    """The 1 kHz joint velocity command a Franka accepts: :func:`command`
+    (continuous velocity and acceleration, jerk within the limits) whose
+    requested acceleration is first limited so that the velocity stays
+    inside the FR3's position-dependent envelope (:func:`asmc.robots.fr3.envelope`
+    at the measured q, times :data:`MARGIN`, :data:`STOP_CLEARANCE` from the
+    stops of the chain's and the FR3's ranges): a joint driven towards a
+    stop slows down and stops short of it instead of aborting the motion.
+
+    Example::
+
+        cmd = Command(chain)
+        cmd.hold(np.array(state.dq_d))      # the first cycle
+        v = cmd.update(np.array(state.q), qdd)  # every cycle after
+    """
+
+    def __init__(self, chain: asmc.Chain) -> None:
+        self.inner = command(chain, CYCLE)
+        # The chain's (URDF) range within the FR3's, STOP_CLEARANCE inside.
+        lo = np.maximum(fr3.POSITION[:, 0], chain.lower_limits) + STOP_CLEARANCE
+        hi = np.minimum(fr3.POSITION[:, 1], chain.upper_limits) - STOP_CLEARANCE
+        # Where the FR3's envelope closes there (its velocity offset short
+        # of the stop), and the deceleration this command brakes towards it.
+        closes = fr3.VELOCITY_OFFSET**2 / (2 * fr3.DECELERATION)
+        acceleration, jerk = joint_limits()
+        self._half_over_jerk = 0.5 / jerk
+        brake, d = BRAKE_SHARE * acceleration, fr3.DECELERATION
+        # The four ramps √(max(0, k q + c)), one row each: the FR3's towards
+        # the upper and the lower stop, this command's braking to where the
+        # FR3's close (envelope(), in a form that costs a few array operations).
+        self._k = np.array([-2 * d, 2 * d, -2 * brake, 2 * brake])
+        self._c = np.array([2 * d * hi, -2 * d * lo, 2 * brake * (hi - closes), -2 * brake * (lo + closes)])
+        self._cap = MARGIN * np.minimum(fr3.MAX_VELOCITY, chain.velocity_limits)
+
+    @property
+    def velocity(self) -> np.ndarray:
+        """The current command, rad/s."""
+        return self.inner.command
+
+    @property
+    def at_rest(self) -> bool:
+        return self.inner.at_rest
+
+    def hold(self, dq_d: np.ndarray) -> None:
+        """Start from the arm's last command (``dq_d``)."""
+        self.inner.hold(dq_d)
+
+    def envelope(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The velocity range this command keeps to at `q`, rad/s: the
+        FR3's envelope, and within it the speed from which the joint stops
+        where that envelope closes at :data:`BRAKE_SHARE` of the command's
+        acceleration limit (the FR3 asks for up to 17 rad/s² on joints 5
+        and 7 where this command has 9)."""
+        ramps = np.sqrt(np.maximum(0.0, self._k * q + self._c))
+        fr3_ramps = MARGIN * np.maximum(0.0, ramps[:2] - fr3.VELOCITY_OFFSET)
+        limit = np.minimum(np.minimum(fr3_ramps, ramps[2:]), self._cap)
+        return -limit[1], limit[0]
+
+    def update(self, q: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """The next command for the acceleration `qdd` (rad/s²) at the
+        measured `q`: `qdd` itself where the envelope allows it, else the
+        acceleration back into the envelope within :data:`BRAKE`."""
+        lower, upper = self.envelope(q)
+        # The velocity the joint reaches if its acceleration is taken back
+        # to 0 at the jerk limit from now: what must stay inside.
+        a = self.inner.acceleration
+        v = self.inner.command + a * np.abs(a) * self._half_over_jerk
+        return self.inner.update(np.minimum(np.maximum(qdd, (lower - v) / BRAKE), (upper - v) / BRAKE))
+
+    def stop(self) -> np.ndarray:
+        """One cycle of the ramp to rest."""
+        return self.inner.stop()
 
 
 def _cycle(active, out: FrankaRun):
@@ -180,7 +387,7 @@ def _write(active, command: np.ndarray, out: FrankaRun, started: float, finished
     out.compute.append(time.perf_counter() - started)
 
 
-def _move_home(active, fine: asmc.VelocityCommand, home: np.ndarray, out: FrankaRun) -> None:
+def _move_home(active, fine: Command, home: np.ndarray, out: FrankaRun) -> None:
     """Joints to `home` at ≤ HOME_SPEED, then still (a proportional
     velocity, through the jerk-limited command)."""
     for n in range(int(30.0 / CYCLE)):
@@ -190,7 +397,7 @@ def _move_home(active, fine: asmc.VelocityCommand, home: np.ndarray, out: Franka
         q, dq = np.array(state.q), np.array(state.dq)
         error = home - q
         target = np.clip(2.0 * error, -HOME_SPEED, HOME_SPEED)
-        command = fine.update((target - fine.command) / (5 * CYCLE)) if n >= START_HOLD else fine.command
+        command = fine.update(q, (target - fine.velocity) / (5 * CYCLE)) if n >= START_HOLD else fine.velocity
         _write(active, command, out, started)
         if np.abs(error).max() < 2e-3 and np.abs(dq).max() < 2e-3:
             return
@@ -202,8 +409,8 @@ def _control(active, fine, driver, chain, reference, duration, plate, out, recor
     state, started = _cycle(active, out)
     q0 = np.array(state.q)
     p0 = chain.kinematics(q0).pose_vector
-    plate = VirtualPlate(chain, q0, gap=plate[0], wall=plate[1])
-    driver.hold(fine.command)
+    virtual = None if plate is None else VirtualPlate(chain, q0, gap=plate[0], wall=plate[1])
+    driver.hold(fine.velocity)
     qdd = np.zeros(len(q0))
     ticks = round(duration / (CYCLE * CYCLES_PER_TICK))
     cycle = 0
@@ -213,7 +420,7 @@ def _control(active, fine, driver, chain, reference, duration, plate, out, recor
             tick = cycle // CYCLES_PER_TICK
             q, dq = np.array(state.q), np.array(state.dq)
             t = tick * CYCLE * CYCLES_PER_TICK
-            wrench, at = plate.wrench(q, dq)
+            wrench, at = estimated_wrench(state) if virtual is None else virtual.wrench(q, dq)
             _, diag = driver.tick(q, dq, wrench, reference(t, p0), wrench_at=at)  # (its 50 Hz command: unused)
             if diag is None or tick >= ticks:
                 stopping = True
@@ -224,9 +431,9 @@ def _control(active, fine, driver, chain, reference, duration, plate, out, recor
                 out.t.append(t)
                 out.wrench.append(diag.wrench)
                 out.contact.append(diag.phase == "contact")
-                out.command.append(fine.command.copy())
+                out.command.append(fine.velocity.copy())
                 if recorder is not None:
-                    recorder.record(t, diag, fine.command)
+                    recorder.record(t, diag, fine.velocity)
         if stopping:
             command = fine.stop()
             done = fine.at_rest
@@ -234,6 +441,6 @@ def _control(active, fine, driver, chain, reference, duration, plate, out, recor
             if done:
                 return
         else:
-            _write(active, fine.update(qdd), out, started)
+            _write(active, fine.update(np.array(state.q), qdd), out, started)
         cycle += 1
         state, started = _cycle(active, out)

@@ -33,6 +33,11 @@ from pathlib import Path
 VERSION = "1.1.7"
 #: Franka's command port (libfranka connects to it; it cannot be changed).
 COMMAND_PORT = 1337
+#: The URDF link franka-sim reports as the flange: it publishes ``O_T_EE``
+#: as ``link7``'s pose composed with ``F_T_EE`` (``mujoco_franka_sim.py``,
+#: ``ee_body``), where a real arm's flange is 0.107 m further along
+#: (``panda_link8``). Give it to :meth:`asmc.robots.franka.Setup.for_controller`.
+FLANGE = "panda_link7"
 #: The scripts franka-sim's own Python runs (not modules of asmc: they
 #: import franka-sim's packages).
 _SCRIPTS = Path(__file__).resolve().parents[1] / "data" / "franka_sim"
