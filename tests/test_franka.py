@@ -171,7 +171,7 @@ def test_the_setup_is_checked_at_rest_and_the_robots_estimate_is_a_wrench_source
     np.testing.assert_array_equal(np.array(run.wrench), 0.0)
 
 
-def test_a_joint_driven_to_its_stop_keeps_the_fcis_envelope(sim):
+def test_the_robots_model_is_the_urdfs_and_a_joint_driven_to_its_stop_keeps_the_fcis_envelope(sim):
     """Joint 7 pushed towards its stop at full acceleration through
     `franka.Command`, franka-sim's motion limits enforced: it slows inside
     the FR3's position-dependent velocity limit and stops short of the
@@ -180,8 +180,18 @@ def test_a_joint_driven_to_its_stop_keeps_the_fcis_envelope(sim):
     writing this test)."""
     import pylibfranka as pf
 
-    chain = Scenario.load("circle-panda").build()[0].arm.chain()
+    ctl, chain, _ = controller()
     robot = pf.Robot(sim.host, pf.RealtimeConfig.kIgnore)
+    # First the robot's own model against the URDF's (libfranka's Jacobian
+    # from the URDF franka-sim serves): equal, and a chain one link short
+    # is found.
+    setup = on_sim(ctl)
+    state = setup.apply(robot)
+    model = robot.load_model()
+    assert franka.check_model(model, state, setup.flange_chain()) < 1e-9
+    urdf = franka_sim._panda_urdf()
+    with pytest.raises(franka.FrankaError, match=r"differs from the URDF's by 0\.107"):
+        franka.check_model(model, state, asmc.Chain.from_urdf(str(urdf), "panda_link0", "panda_link7"))
     active = robot.start_joint_velocity_control(pf.ControllerMode.JointImpedance)
     cmd = franka.Command(chain)
     push = np.zeros(7)

@@ -74,6 +74,9 @@ START_HOLD = 3
 MARGIN = 0.9
 
 
+#: The robot's Jacobian (its own model) must be the URDF's to within
+#: this, m/s or rad/s per rad/s.
+MODEL_TOLERANCE = 1e-3
 #: States read after the robot first reports a new EE frame, before the
 #: tool pose it reports is taken (franka-sim updates ``O_T_EE`` a cycle
 #: after ``F_T_EE``).
@@ -133,6 +136,14 @@ class Setup:
             flange,
         )
 
+    def flange_chain(self) -> asmc.Chain:
+        """The URDF's chain from the base to the real arm's flange
+        (``panda_link8``, whatever :attr:`flange` the robot reports)."""
+        from asmc.sim import arms
+
+        panda = arms.load("panda")
+        return asmc.Chain.from_urdf(str(panda.urdf), panda.base, "panda_link8")
+
     def apply(self, robot):
         """Set it all on a ``pylibfranka.Robot`` (not in motion); the first
         state that reports the new EE frame."""
@@ -157,6 +168,29 @@ class Setup:
                 return state
             if time.monotonic() > deadline:
                 raise FrankaError(f"the robot does not report the EE frame it was given (F_T_EE {f_t_ee.tolist()})")
+
+
+def check_model(model, state, flange: asmc.Chain) -> float:
+    """The largest difference between the robot's own model of its arm
+    (libfranka's ``zeroJacobian`` of the EE frame, from the URDF the robot
+    serves) and the URDF's, `flange` (the chain from the base to the real
+    flange, ``panda_link8``) with the robot's ``F_T_EE`` on it, m/s or rad/s
+    per rad/s; raises :class:`FrankaError` beyond :data:`MODEL_TOLERANCE`.
+    Independent of where the robot says its tool is (:func:`check_frames`)."""
+    q = np.array(state.q)
+    k = flange.kinematics(q)
+    f_t_ee = np.array(state.F_T_EE).reshape(4, 4, order="F")
+    j = k.jacobian_base.copy()
+    arm = k.rotation @ f_t_ee[:3, 3]  # flange to EE, base axes: v_ee = v_f + ω × arm
+    j[:3] -= np.cross(arm, j[3:].T).T
+    theirs = np.array(model.zero_jacobian(state)).reshape(6, 7, order="F")
+    error = float(np.abs(theirs - j).max())
+    if error > MODEL_TOLERANCE:
+        raise FrankaError(
+            f"the robot's model of the arm (its Jacobian) differs from the URDF's by {error:.3g}: "
+            "the URDF is not this arm's"
+        )
+    return error
 
 
 def check_frames(state, chain: asmc.Chain) -> tuple[float, float]:
@@ -249,7 +283,9 @@ def run(
         raise FrankaError(f"could not connect to the Franka at {host}: {type(e).__name__}: {e}") from None
     setup = setup or Setup.for_controller(controller)
     try:
-        check_frames(setup.apply(robot), chain)
+        state = setup.apply(robot)
+        check_model(robot.load_model(), state, setup.flange_chain())
+        check_frames(state, chain)
     except FrankaError:
         raise
     except Exception as e:  # the robot refused a setting
