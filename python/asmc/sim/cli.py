@@ -88,6 +88,12 @@ def main(argv: list[str] | None = None) -> int:
     cal.add_argument("--noise", type=float, default=0.0, help="sensor noise, N and N·m per physics step (default 0)")
     cal.add_argument("--average", type=float, default=None, metavar="S", help="readings averaged per pose, s")
     cal.add_argument("--seed", type=int, default=0, help="seed of the noise (default 0)")
+    serve = sub.add_parser("serve", help="a scenario's scene in real time as a robot (ROS 2: needs the ros extra)")
+    serve.add_argument("scenario", help="a scenario name or TOML file")
+    serve.add_argument("--ros", action="store_true", required=True, help="as a ROS 2 robot (asmc.ros.robot)")
+    serve.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scenario key")
+    serve.add_argument("--duration", type=float, default=0.0, help="seconds to run (default 0: until stopped)")
+    serve.add_argument("--rate", type=float, default=250.0, help="joint states and wrench per second (default 250)")
     report = sub.add_parser("report", help="metrics of a recorded run")
     report.add_argument("mcap", help="a run's MCAP log")
     report.add_argument("--json", action="store_true", help="print the metrics as JSON")
@@ -118,6 +124,8 @@ def main(argv: list[str] | None = None) -> int:
             return _render(args.mcap, args.out, args.fps, args.size, args.start, args.end)
         if args.command == "calibrate":
             return _calibrate(args)
+        if args.command == "serve":
+            return _serve(args)
         if args.command == "layout":
             from asmc.sim.layout import write
 
@@ -127,6 +135,20 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as e:
         print(f"asmc-sim: {e}", file=sys.stderr)
         return 2
+
+
+def _serve(args: argparse.Namespace) -> int:
+    s = Scenario.load(args.scenario, _overrides(args.set))
+    try:
+        import rclpy  # noqa: F401
+
+        from asmc.ros.robot import serve
+    except ImportError as e:  # rclpy missing
+        print(f"asmc-sim: serve --ros needs ROS 2 (pip install 'asmc[ros]'): {e}", file=sys.stderr)
+        return 2
+    return serve(
+        s, args.duration, ready=lambda: print(f"serving {s.name} as a ROS 2 robot", flush=True), rate=args.rate
+    )
 
 
 def _calibrate(args: argparse.Namespace) -> int:

@@ -1,0 +1,7 @@
+"""``python -m asmc.ros``: the node (:func:`asmc.ros.node.main`)."""
+
+import sys
+
+from asmc.ros.node import main
+
+sys.exit(main())

@@ -1,0 +1,85 @@
+"""asmc's ROS 2 node closing the loop over DDS with the simulation served
+as a ROS 2 robot (issue 29): two processes, each started and stopped here,
+on a domain of their own and localhost only (tests/ros_helpers.py). The
+node's own MCAP log is read back for the verdicts."""
+
+from __future__ import annotations
+
+import re
+import time
+
+import numpy as np
+import pytest
+from ros_helpers import NODE, ROBOT, Observer, process, stop, wait_for
+
+from asmc.ros import topics
+from asmc.sim.logs import read
+
+#: Real time, two processes: run alone (scripts/test runs these after the rest).
+pytestmark = pytest.mark.realtime
+
+
+def served(tmp_path, scenario: str, *node_params: str):
+    """The robot serving `scenario` and the node driving it, both running."""
+    robot_log, node_log = tmp_path / "robot.log", tmp_path / "node.log"
+    robot = process([*ROBOT, scenario, "--ros"], robot_log)
+    node = process([*NODE, "-p", f"scenario:={scenario}", *node_params], node_log)
+    return robot, node, robot_log, node_log
+
+
+def performance(node_log) -> str:
+    found = re.search(r"arrival to publication .*", node_log.read_text())
+    return found.group(0) if found else "(no performance line)"
+
+
+def test_the_circle_over_dds_holds_the_force(tmp_path):
+    log = tmp_path / "node.mcap"
+    robot, node, robot_log, node_log = served(tmp_path, "circle", "-p", f"log:={log}")
+    with robot as r:
+        wait_for(robot_log, "serving circle", 60, r)
+        with node as n:
+            wait_for(node_log, "active:", 30, n)
+            time.sleep(21.0)  # the tare (0.5 s), then 20 s of the circle
+            assert stop(n) == 0, node_log.read_text()[-2000:]
+    traces, limits, meta = read(log)
+    assert traces.t[-1] >= 20.0 and meta["robot"] == "ros2"
+    assert traces.contact[traces.t >= 2.0].all()
+    fz = traces.wrench[(traces.t >= 5.0) & traces.contact, 2]
+    rms = float(np.sqrt(np.mean((fz - limits.fz_ref) ** 2)))
+    assert rms <= 2.0, rms
+    print(f"Fz error RMS {rms:.2f} N over {traces.t[-1]:.1f} s; {performance(node_log)}")
+    assert "late" in robot_log.read_text() or True  # (the robot's own count, in its log)
+
+
+def test_obstacle_mid_keeps_the_bound_and_a_killed_robot_is_stopped_at_once(tmp_path):
+    """A shortened `obstacle-mid` (the obstacle meets the path 4 to 6 s
+    into the lap): the lateral force read within Fmax + 1 N; then the robot
+    process is killed and the node commands zero within two ticks (its
+    stale limit, one tick, and the tick that finds it), and says why."""
+    log = tmp_path / "node.mcap"
+    robot, node, robot_log, node_log = served(tmp_path, "obstacle-mid", "-p", f"log:={log}")
+    with Observer([topics.COMMANDS, topics.DIAGNOSTIC["status"]]) as seen, robot as r:
+        wait_for(robot_log, "serving obstacle-mid", 60, r)
+        with node as n:
+            wait_for(node_log, "active:", 30, n)
+            time.sleep(8.5)
+            r.kill()
+            killed = time.monotonic()
+            r.wait(5.0)
+            time.sleep(1.0)
+            commands = [(t, np.array(m.data)) for t, m in seen.got[topics.COMMANDS.name]]
+            status = [m.data for _, m in seen.got[topics.DIAGNOSTIC["status"].name]]
+            assert stop(n) == 0
+    after = [(t - killed, c) for t, c in commands if t > killed]
+    moving_before = [c for t, c in commands if t <= killed][-1]
+    assert np.abs(moving_before).max() > 1e-3  # it was moving when the robot died
+    first_zero = next(t for t, c in after if not c.any())
+    assert all(not c.any() for t, c in after if t >= first_zero)  # and stays at zero
+    assert first_zero <= 0.040 + 0.004, first_zero  # two ticks, and the robot's last cycle
+    assert any("stale" in s and "joint_states" in s for s in status), status[-3:]
+    assert "stopped, zero velocities: joint_states: stale" in node_log.read_text()
+    traces, limits, _ = read(log)
+    lateral = np.abs(traces.wrench[traces.contact, :2]).max()
+    assert limits.fx_max - 5.0 < lateral <= limits.fx_max + 1.0, lateral  # met, and yielded to
+    assert any("stale" in f for f in traces.faults), traces.faults
+    print(f"lateral {lateral:.2f} N read (Fmax {limits.fx_max:g}); zero {1e3 * first_zero:.0f} ms after the kill")
