@@ -8,10 +8,10 @@
 
 use std::hint::black_box;
 
-use asmc_benches::{bench_config, sawyer, tick_inputs};
+use asmc_benches::{bench_config, driver_readings, sawyer, tick_inputs};
 use asmc_core::asmc::Asmc;
 use asmc_core::command::CommandLimits;
-use asmc_core::driver::{Driver, DriverConfig, Reading, Status, WrenchReading};
+use asmc_core::driver::{Driver, DriverConfig, Status};
 use asmc_core::tick::Reference;
 use asmc_core::wrench::PipelineConfig;
 use asmc_ffi::AsmcDriver;
@@ -27,17 +27,7 @@ fn c_abi(c: &mut Criterion) {
     let config = DriverConfig::new(limits, PipelineConfig::default(), bench_config().ts);
     let mut rust =
         Driver::new(Asmc::new(chain, bench_config()).expect("config"), config).expect("driver");
-    let readings: Vec<Reading<7>> = set
-        .iter()
-        .map(|x| Reading {
-            q: x.q,
-            qd: x.qd,
-            state_age: 0.004,
-            wrench: WrenchReading::Sensor(x.wrench),
-            wrench_age: 0.001,
-            reference: x.reference,
-        })
-        .collect();
+    let readings = driver_readings(&set);
     for r in readings.iter().chain(&readings) {
         assert_eq!(rust.tick(r).status, Status::Running, "a refused tick");
     }

@@ -6,11 +6,13 @@
 
 #![allow(clippy::expect_used, clippy::unwrap_used, clippy::panic)] // a bench may stop on bad set-up
 
-use asmc_benches::{all_run, bench_admittance, bench_config, sawyer, tick_inputs as inputs};
+use asmc_benches::{
+    all_run, bench_admittance, bench_config, driver_readings, sawyer, tick_inputs as inputs,
+};
 use asmc_core::admittance::Admittance;
 use asmc_core::asmc::Asmc;
 use asmc_core::command::CommandLimits;
-use asmc_core::driver::{Driver, DriverConfig, Reading, Status, WrenchReading};
+use asmc_core::driver::{Driver, DriverConfig, Status};
 use asmc_core::wrench::{PipelineConfig, ToolLoad};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::{Rotation3, SVector, Vector3};
@@ -61,17 +63,7 @@ fn driver(c: &mut Criterion) {
     let config = DriverConfig::new(limits, pipeline, bench_config().ts);
     let ctl = Asmc::new(chain, bench_config()).expect("config");
     let mut driver = Driver::new(ctl, config).expect("driver");
-    let readings: Vec<Reading<7>> = set
-        .iter()
-        .map(|x| Reading {
-            q: x.q,
-            qd: x.qd,
-            state_age: 0.004,
-            wrench: WrenchReading::Sensor(x.wrench),
-            wrench_age: 0.001,
-            reference: x.reference,
-        })
-        .collect();
+    let readings = driver_readings(&set);
     for r in readings.iter().chain(&readings) {
         assert_eq!(driver.tick(r).status, Status::Running, "a refused tick");
     }

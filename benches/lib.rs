@@ -145,3 +145,18 @@ pub fn all_run<const N: usize, E>(
 ) -> bool {
     set.iter().all(|input| step(input).is_ok())
 }
+
+/// The bench inputs as a driver reads them: a raw sensor reading 1 ms old,
+/// a joint state 4 ms old.
+pub fn driver_readings(set: &[Input<7>]) -> Vec<asmc_core::driver::Reading<7>> {
+    set.iter()
+        .map(|x| asmc_core::driver::Reading {
+            q: x.q,
+            qd: x.qd,
+            state_age: 0.004,
+            wrench: asmc_core::driver::WrenchReading::Sensor(x.wrench),
+            wrench_age: 0.001,
+            reference: x.reference,
+        })
+        .collect()
+}

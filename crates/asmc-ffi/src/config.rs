@@ -12,7 +12,7 @@ use nalgebra::SVector;
 use serde_json::Value;
 
 use crate::status::{AsmcStatus, Error, Result, guard};
-use crate::{boxed, handle, handle_mut, out, slice, slice_mut, text};
+use crate::{boxed, handle, handle_mut, out, slice, slice_mut, text, text_out};
 
 /// Which controller.
 #[repr(C)]
@@ -375,20 +375,7 @@ pub unsafe extern "C" fn asmc_config_get_text(
         let config = unsafe { handle(config, "config") }?;
         let key = unsafe { text(key, "key") }?;
         let got = config.get_text(key)?;
-        unsafe { out(len, "len", got.len()) }?;
-        if got.len() + 1 > capacity {
-            return Err(Error::new(
-                AsmcStatus::WrongSize,
-                format!(
-                    "value: {key} is {} bytes and a NUL, room for {capacity}",
-                    got.len()
-                ),
-            ));
-        }
-        let buf = unsafe { slice_mut(value.cast::<u8>(), got.len() + 1, "value") }?;
-        buf[..got.len()].copy_from_slice(got.as_bytes());
-        buf[got.len()] = 0;
-        Ok(())
+        unsafe { text_out(value, capacity, len, "value", &got) }
     })
 }
 

@@ -17,7 +17,7 @@ use nalgebra::{Matrix3, SVector, Vector3, Vector6};
 use crate::chain::{AsmcChain, check_dof};
 use crate::config::AsmcConfig;
 use crate::status::{AsmcStatus, Error, Result, guard};
-use crate::{boxed, finite, handle, handle_mut, out, slice, slice_mut};
+use crate::{boxed, finite, handle, handle_mut, out, slice, text_out};
 
 /// The most joints a handle has: the length of the joint arrays of
 /// [`AsmcTick`] (a handle of fewer joints uses the first `dof`).
@@ -595,17 +595,7 @@ pub unsafe extern "C" fn asmc_driver_stop_reason(
         let driver = unsafe { handle(driver, "driver") }?;
         let why =
             each!(AsmcDriver, driver, d => d.stopped()).map_or_else(String::new, |s| s.to_string());
-        unsafe { out(len, "len", why.len()) }?;
-        if why.len() + 1 > capacity {
-            return Err(Error::new(
-                AsmcStatus::WrongSize,
-                format!("reason: {} bytes and a NUL, room for {capacity}", why.len()),
-            ));
-        }
-        let buf = unsafe { slice_mut(reason.cast::<u8>(), why.len() + 1, "reason") }?;
-        buf[..why.len()].copy_from_slice(why.as_bytes());
-        buf[why.len()] = 0;
-        Ok(())
+        unsafe { text_out(reason, capacity, len, "reason", &why) }
     })
 }
 

@@ -17,9 +17,10 @@
 //! - **Arrays** are the caller's: the library reads and writes them during
 //!   the call only. Lengths are joint counts (`dof`) or fixed (6 for a
 //!   wrench or a pose, 3 for a point).
-//! - **Real time**: make and configure everything outside the loop; in it,
-//!   [`asmc_driver_tick`] neither allocates nor locks (tested), nor does
-//!   anything that returns `ASMC_STATUS_OK`.
+//! - **Real time**: make and configure everything outside the loop; in
+//!   it, [`asmc_driver_tick`](driver::asmc_driver_tick) neither allocates
+//!   nor locks when it returns `ASMC_STATUS_OK` (tested); only an error
+//!   allocates (its message).
 //! - **Threads**: a handle is used by one thread at a time; different
 //!   handles on different threads are independent. The last error is per
 //!   thread.
@@ -144,4 +145,31 @@ pub(crate) unsafe fn finite<'a>(ptr: *const f64, len: usize, name: &str) -> Resu
         )),
         None => Ok(s),
     }
+}
+
+/// `s` into the caller's `capacity` bytes at `dst` with a NUL, its length
+/// (without the NUL) into `*len`, also when it does not fit
+/// (`ASMC_STATUS_WRONG_SIZE`).
+///
+/// # Safety
+/// `dst` is null or points to `capacity` writable bytes; `len` is null or
+/// points to a writable `size_t`.
+pub(crate) unsafe fn text_out(
+    dst: *mut c_char,
+    capacity: usize,
+    len: *mut usize,
+    name: &str,
+    s: &str,
+) -> Result<()> {
+    unsafe { out(len, "len", s.len()) }?;
+    if s.len() + 1 > capacity {
+        return Err(Error::new(
+            AsmcStatus::WrongSize,
+            format!("{name}: {} bytes and a NUL, room for {capacity}", s.len()),
+        ));
+    }
+    let buf = unsafe { slice_mut(dst.cast::<u8>(), s.len() + 1, name) }?;
+    buf[..s.len()].copy_from_slice(s.as_bytes());
+    buf[s.len()] = 0;
+    Ok(())
 }
