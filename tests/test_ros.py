@@ -48,7 +48,9 @@ def test_the_circle_over_dds_holds_the_force(tmp_path):
     rms = float(np.sqrt(np.mean((fz - limits.fz_ref) ** 2)))
     assert rms <= 2.0, rms
     print(f"Fz error RMS {rms:.2f} N over {traces.t[-1]:.1f} s; {performance(node_log)}")
-    assert "late" in robot_log.read_text() or True  # (the robot's own count, in its log)
+    from asmc.sim.cli import main
+
+    assert main(["report", str(log)]) == 0  # the simulation's report reads a node's log
 
 
 def test_obstacle_mid_keeps_the_bound_and_a_killed_robot_is_stopped_at_once(tmp_path):

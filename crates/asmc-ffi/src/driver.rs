@@ -404,48 +404,56 @@ pub unsafe extern "C" fn asmc_driver_new(
     })
 }
 
-/// The reading as the core's; the name of its first non-finite field, if
-/// any (the driver refuses it: the tick still runs, and stops the arm).
-fn reading_of<const N: usize>(r: &AsmcReading) -> Result<(Reading<N>, Option<&'static str>)> {
+/// The reading as the core's.
+fn reading_of<const N: usize>(r: &AsmcReading) -> Result<Reading<N>> {
     check_dof(r.dof, N, "reading.q")?;
     let q = unsafe { slice(r.q, N, "reading.q") }?;
     let qd = unsafe { slice(r.qd, N, "reading.qd") }?;
-    let wrench = unsafe { slice(r.wrench, 6, "reading.wrench") }?;
+    let wrench = Vector6::from_column_slice(unsafe { slice(r.wrench, 6, "reading.wrench") }?);
     let reference = unsafe { slice(r.reference, 6, "reading.reference") }?;
-    let at = if r.wrench_at.is_null() {
-        None
-    } else {
-        Some(unsafe { slice(r.wrench_at, 3, "reading.wrench_at") }?)
-    };
-    let finite = |s: &[f64]| s.iter().all(|v| v.is_finite());
-    let bad = [
-        ("reading.q", finite(q)),
-        ("reading.qd", finite(qd)),
-        ("reading.state_age", r.state_age.is_finite()),
-        ("reading.wrench", finite(wrench)),
-        ("reading.wrench_at", at.is_none_or(finite)),
-        ("reading.wrench_age", r.wrench_age.is_finite()),
-        ("reading.reference", finite(reference)),
-    ]
-    .into_iter()
-    .find(|(_, ok)| !ok)
-    .map(|(name, _)| name);
-    let w = Vector6::from_column_slice(wrench);
-    let reading = Reading {
+    Ok(Reading {
         q: SVector::from_column_slice(q),
         qd: SVector::from_column_slice(qd),
         state_age: r.state_age,
-        wrench: match at {
-            None => WrenchReading::Sensor(w),
-            Some(at) => WrenchReading::Base {
-                wrench: w,
-                at: Vector3::from_column_slice(at),
-            },
+        wrench: if r.wrench_at.is_null() {
+            WrenchReading::Sensor(wrench)
+        } else {
+            WrenchReading::Base {
+                wrench,
+                at: Vector3::from_column_slice(unsafe {
+                    slice(r.wrench_at, 3, "reading.wrench_at")
+                }?),
+            }
         },
         wrench_age: r.wrench_age,
         reference: Reference::Pose(Vector6::from_column_slice(reference)),
+    })
+}
+
+/// The first non-finite field of a reading, if any (looked for only once
+/// the driver has stopped: it checks every number itself).
+fn first_not_finite<const N: usize>(r: &Reading<N>) -> Option<&'static str> {
+    let finite = |s: &[f64]| s.iter().all(|v| v.is_finite());
+    let (wrench, at) = match &r.wrench {
+        WrenchReading::Sensor(w) => (w, None),
+        WrenchReading::Base { wrench, at } => (wrench, Some(at)),
     };
-    Ok((reading, bad))
+    let reference = match &r.reference {
+        Reference::Pose(p) => finite(p.as_slice()),
+        _ => true,
+    };
+    [
+        ("reading.q", finite(r.q.as_slice())),
+        ("reading.qd", finite(r.qd.as_slice())),
+        ("reading.state_age", r.state_age.is_finite()),
+        ("reading.wrench", finite(wrench.as_slice())),
+        ("reading.wrench_at", at.is_none_or(|a| finite(a.as_slice()))),
+        ("reading.wrench_age", r.wrench_age.is_finite()),
+        ("reading.reference", reference),
+    ]
+    .into_iter()
+    .find(|(_, ok)| !ok)
+    .map(|(name, _)| name)
 }
 
 fn tick_one<C: Controller<N>, const N: usize>(
@@ -453,9 +461,13 @@ fn tick_one<C: Controller<N>, const N: usize>(
     r: &AsmcReading,
     t: &mut AsmcTick,
 ) -> Result<()> {
-    let (reading, bad) = reading_of::<N>(r)?;
-    t.fill(&d.tick(&reading));
-    match bad {
+    let reading = reading_of::<N>(r)?;
+    let tick = d.tick(&reading);
+    t.fill(&tick);
+    if matches!(tick.status, Status::Running | Status::Taring) {
+        return Ok(());
+    }
+    match first_not_finite(&reading) {
         None => Ok(()),
         Some(name) => Err(Error::new(
             AsmcStatus::NotFinite,

@@ -189,3 +189,42 @@ fn the_cpp_wrapper_and_the_shared_library() {
     let c_shared = build("gcc", "c/circle.c", "circle_shared", &["-std=c11"], true);
     assert!(run(&c_shared, &[&urdf()]).contains("error RMS"));
 }
+
+#[test]
+fn pkg_config_finds_the_library() {
+    let lib = libraries();
+    let dir = out_dir().join("pkgconfig");
+    std::fs::create_dir_all(&dir).unwrap();
+    let pc = std::fs::read_to_string(format!("{CRATE}/asmc.pc.in"))
+        .unwrap()
+        .replace("@LIBDIR@", lib.to_str().unwrap())
+        .replace("@INCLUDEDIR@", &format!("{CRATE}/include"))
+        .replace("@VERSION@", env!("CARGO_PKG_VERSION"));
+    std::fs::write(dir.join("asmc.pc"), pc).unwrap();
+    let flags = Command::new("pkg-config")
+        .args(["--cflags", "--libs", "asmc"])
+        .env("PKG_CONFIG_PATH", &dir)
+        .output()
+        .expect("pkg-config");
+    assert!(
+        flags.status.success(),
+        "{}",
+        String::from_utf8_lossy(&flags.stderr)
+    );
+    let flags = String::from_utf8(flags.stdout).unwrap();
+    let exe = out_dir().join("circle_pc");
+    let r = Command::new("gcc")
+        .args(["-std=c11", &format!("{CRATE}/c/circle.c"), "-o"])
+        .arg(&exe)
+        .args(flags.split_whitespace())
+        .arg(format!("-Wl,-rpath,{}", lib.display()))
+        .arg("-lm")
+        .output()
+        .unwrap();
+    assert!(
+        r.status.success(),
+        "gcc with {flags}: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    assert!(run(&exe, &[&urdf()]).contains("error RMS"));
+}
