@@ -117,6 +117,10 @@ def test_asmc_robot_franka_sim_records_a_log_that_reads_back(tmp_path, capsys):
     assert len(traces.t) == 200 and meta["robot"] == "franka" and limits.fz_ref == -15.0
     assert np.isfinite(traces.command).all()
     assert not port_open(), "franka-sim left running"
+    from asmc.sim.render import render
+
+    video = render(log, tmp_path / "franka.mp4", fps=10, size=(160, 120), start=1.0, end=2.0)
+    assert video["frames"] >= 10  # a robot's log renders as a simulated run's
 
 
 def test_a_server_that_dies_mid_run_is_a_clear_stop_and_a_complete_log(tmp_path):

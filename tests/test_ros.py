@@ -51,6 +51,10 @@ def test_the_circle_over_dds_holds_the_force(tmp_path):
     from asmc.sim.cli import main
 
     assert main(["report", str(log)]) == 0  # the simulation's report reads a node's log
+    from asmc.sim.render import render
+
+    video = render(log, tmp_path / "node.mp4", fps=10, size=(160, 120), start=5.0, end=6.0)
+    assert video["frames"] >= 10  # and so does the video
 
 
 def test_obstacle_mid_keeps_the_bound_and_a_killed_robot_is_stopped_at_once(tmp_path):

@@ -227,14 +227,12 @@ impl AsmcTick {
             };
             self.qdd = [0.0; ASMC_MAX_DOF];
             self.qdd[..N].copy_from_slice(o.qdd.as_slice());
-            self.wrench.copy_from_slice(w.as_slice());
-            self.sigma.copy_from_slice(d.sigma.as_slice());
-            self.phi.copy_from_slice(d.phi.as_slice());
-            self.weights.copy_from_slice(d.weights.as_slice());
-            self.gains.copy_from_slice(d.gains.as_slice());
-            for (i, a) in self.active.iter_mut().enumerate() {
-                *a = d.active.contains(i);
-            }
+            self.wrench = (*w).into();
+            self.sigma = d.sigma.into();
+            self.phi = d.phi.into();
+            self.weights = d.weights.into();
+            self.gains = d.gains.into();
+            self.active = core::array::from_fn(|i| d.active.contains(i));
         }
     }
 }
