@@ -7,6 +7,9 @@
 //!   through the core's `Driver` from Rust: the same commands to 1e-12;
 //! - `c/errors.c`: every bad argument's code, under the sanitizers;
 //! - `c/circle.cpp`: the same circle through `include/asmc.hpp`.
+//!
+//! The libraries are `cargo build -p asmc-ffi`'s (cargo test builds only
+//! the rlib; `./scripts/test` builds them first).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
@@ -36,7 +39,7 @@ fn libraries() -> PathBuf {
         .expect("target/<profile>/deps/..");
     assert!(
         dir.join("libasmc_ffi.a").is_file(),
-        "no libasmc_ffi.a in {} (cargo builds it with the tests)",
+        "no libasmc_ffi.a in {}: `cargo build -p asmc-ffi` first (cargo test builds only the rlib; ./scripts/test does both)",
         dir.display()
     );
     dir.to_path_buf()

@@ -90,7 +90,9 @@ def phases(active: np.ndarray, merge_gap: int = 25) -> int:
 def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
     """Force error RMS and peak, lateral force peaks against their limits,
     tracking RMS and peak (xy, after `settle`), final weights and gains,
-    the weights' mean over the second half (`settled_weights`),
+    the weights' mean over the second half (`settled_weights`) and their
+    trend there (`weights_trend`: the last quarter's mean less the third
+    quarter's, over the second half's mean: 0 for a gain that settled),
     inequality activity, faults; plain JSON types."""
     n = len(tr.t)
     if n == 0:
@@ -119,6 +121,7 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
             # The weights' mean over the second half: where an adaptive gain
             # settles (one tick's value moves with the sliding mode's chatter).
             "settled_weights": dict(zip(ROWS, tr.weights[n // 2 :].mean(axis=0).tolist(), strict=True)),
+            "weights_trend": dict(zip(ROWS, _trend(tr.weights).tolist(), strict=True)),
             "max_sigma_inequality": {r: float(tr.sigma[:, i].max()) for i, r in enumerate(ROWS) if i >= 3},
             "active_fraction": {r: float(tr.active[:, i].mean()) for i, r in enumerate(ROWS) if i >= 3},
             "active_phases": {r: phases(tr.active[:, i]) for i, r in enumerate(ROWS) if i >= 3},
@@ -129,6 +132,18 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
         | _truth(tr, keep, limits)
         | _work(tr)
     )
+
+
+def _trend(weights: np.ndarray) -> np.ndarray:
+    """Per row: (mean of the last quarter − mean of the third) / mean of
+    the second half; 0 where the second half's mean is 0."""
+    n = len(weights)
+    half, third, last = weights[n // 2 :], weights[n // 2 : (3 * n) // 4], weights[(3 * n) // 4 :]
+    if len(third) == 0 or len(last) == 0:
+        return np.zeros(weights.shape[1])
+    mean = half.mean(axis=0)
+    change = last.mean(axis=0) - third.mean(axis=0)
+    return np.divide(change, mean, out=np.zeros_like(change), where=mean != 0)
 
 
 def _reapproaches(contact: np.ndarray | None) -> int:
