@@ -266,16 +266,29 @@ fn check_against_oracle(p: &Problem) -> bool {
 const ORACLE_FAMILIES: [u8; 5] = [0, 1, 2, 3, 5];
 
 proptest! {
-    #![proptest_config(ProptestConfig { max_global_rejects: 2_000, ..common::proptest_config(12_000) })]
+    #![proptest_config(ProptestConfig { max_global_rejects: 1_000, ..common::proptest_config(6_000) })]
 
-    /// 12 000 random problems compared, about 2400 per family (ill-conditioned
-    /// draws are replaced by new ones; there are about 1 in 100).
+    /// 12 000 random problems compared in two halves that run side by side
+    /// (the harness's threads; the second half's problems come from other
+    /// seeds), about 2400 per family (ill-conditioned draws are replaced by
+    /// new ones; there are about 1 in 100).
     #[test]
     fn fast_matches_oracle(seed in any::<u64>()) {
         let compared = check_against_oracle(&problem(seed, ORACLE_FAMILIES[(seed % 5) as usize]));
         prop_assume!(compared, "ill-conditioned");
     }
+
+    /// The second 6000 (see above).
+    #[test]
+    fn fast_matches_oracle_on_other_seeds(seed in any::<u64>()) {
+        let seed = seed ^ SECOND_HALF;
+        let compared = check_against_oracle(&problem(seed, ORACLE_FAMILIES[(seed % 5) as usize]));
+        prop_assume!(compared, "ill-conditioned");
+    }
 }
+
+/// What the second half's seeds are XORed with (the golden ratio's bits).
+const SECOND_HALF: u64 = 0x9e37_79b9_7f4a_7c15;
 
 /// How many draws the condition bound turns away (it must stay a small
 /// minority, or the comparison above would test little).
