@@ -402,29 +402,36 @@ pub unsafe extern "C" fn asmc_driver_new(
     })
 }
 
+/// `s` (of length `M`, checked by the caller) as a vector: one copy
+/// (nalgebra's `from_column_slice` goes element by element through an
+/// iterator: measured, half the ABI's cost of a tick).
+fn vector<const M: usize>(s: &[f64]) -> SVector<f64, M> {
+    let mut v = SVector::<f64, M>::zeros();
+    v.as_mut_slice().copy_from_slice(s);
+    v
+}
+
 /// The reading as the core's.
 fn reading_of<const N: usize>(r: &AsmcReading) -> Result<Reading<N>> {
     check_dof(r.dof, N, "reading.q")?;
     let q = unsafe { slice(r.q, N, "reading.q") }?;
     let qd = unsafe { slice(r.qd, N, "reading.qd") }?;
-    let wrench = Vector6::from_column_slice(unsafe { slice(r.wrench, 6, "reading.wrench") }?);
+    let wrench = vector::<6>(unsafe { slice(r.wrench, 6, "reading.wrench") }?);
     let reference = unsafe { slice(r.reference, 6, "reading.reference") }?;
     Ok(Reading {
-        q: SVector::from_column_slice(q),
-        qd: SVector::from_column_slice(qd),
+        q: vector(q),
+        qd: vector(qd),
         state_age: r.state_age,
         wrench: if r.wrench_at.is_null() {
             WrenchReading::Sensor(wrench)
         } else {
             WrenchReading::Base {
                 wrench,
-                at: Vector3::from_column_slice(unsafe {
-                    slice(r.wrench_at, 3, "reading.wrench_at")
-                }?),
+                at: vector::<3>(unsafe { slice(r.wrench_at, 3, "reading.wrench_at") }?),
             }
         },
         wrench_age: r.wrench_age,
-        reference: Reference::Pose(Vector6::from_column_slice(reference)),
+        reference: Reference::Pose(vector::<6>(reference)),
     })
 }
 
