@@ -135,6 +135,30 @@ def test_each_refusal_stops_with_zero_velocities_and_says_why(node, bad, why, ca
     assert node.refusal is None
 
 
+def test_a_late_tick_takes_the_messages_waiting_for_it(node):
+    """rclpy runs a due timer before the subscriptions that woke with it: a
+    tick that comes late must first take what waits, or it acts on a state
+    a tick old (or calls a live stream stale)."""
+    active(node)
+    pubs = [node.create_publisher(topics.message_type(t), t.name, 10) for t in (topics.JOINT_STATES, topics.WRENCH)]
+    deadline = time.monotonic() + 5.0
+    while min(p.get_subscription_count() for p in pubs) < 1 and time.monotonic() < deadline:
+        time.sleep(0.01)
+    from rclpy.duration import Duration
+
+    for i in range(3):  # stamped as fresh when the tick comes, 0.2 s from now
+        stamp = (node.get_clock().now() + Duration(seconds=0.2 + 1e-3 * i)).to_msg()
+        js = joint_state(node, stamp=stamp)
+        pubs[0].publish(js)
+        pubs[1].publish(wrench(node, stamp=stamp))
+    time.sleep(0.2)  # delivered, not yet taken (nothing spins this node)
+    assert node.state is None
+    node._tick()
+    assert node.refusal is None, node.refusal
+    assert node.state[0] == topics.stamp_seconds(js.header.stamp)  # the newest
+    assert node.published and node.published[-1].shape == (SAWYER.dof,)
+
+
 def test_every_scenario_key_is_a_parameter_and_a_bad_one_is_named():
     s = Scenario.load("obstacle-mid")
     d = params.declared(s)

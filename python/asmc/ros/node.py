@@ -307,13 +307,27 @@ def make_node(**node_options):
         def _t(self) -> float:
             return 0.0 if self.t0 is None else time.monotonic() - self.t0
 
+        def _take_waiting(self) -> None:
+            """Every message waiting on the inputs, taken now, oldest first.
+            rclpy's executor runs a due timer before the subscriptions that
+            woke with it, so a tick that comes late (the process descheduled
+            for a while) would otherwise act on a state a tick old, or call
+            it stale, while the new one waits in the queue."""
+            for sub in self._subs:
+                with sub.handle:
+                    while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+                        sub.callback(taken[0])
+
         def _tick(self) -> None:
             cpu = time.thread_time()
+            self._take_waiting()
             if self.refusal:
                 return self._publish_zero()
             now = self.get_clock().now().nanoseconds * 1e-9
             if self.state is None or self.wrench is None:
                 return self._publish_zero()  # waiting for the robot: hold it at rest
+            if self.path is None:
+                self.get_logger().info("the robot found: joint states and wrench arriving")
             stamp, q, qd, arrival = self.state
             ages = (now - stamp, now - self.wrench[0])
             for age, limit, what in zip(ages, self.max_age, ("joint_states", "wrench"), strict=True):
@@ -326,6 +340,7 @@ def make_node(**node_options):
                 self.path = reference_path(self.scenario.reference, self.p0)
             if self.t0 is None and self.driver.status == "running":
                 self.t0 = time.monotonic()
+                self.get_logger().info("tared: running, the reference's clock starts now")
             t = self._t()
             reference = self.path(t) if self.t0 is not None else self.p0
             command, diag = self.driver.tick(
