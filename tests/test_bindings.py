@@ -131,7 +131,7 @@ def test_configs_are_dicts_validated_on_every_change():
     c = asmc.AsmcConfig.paper()
     d = c.to_dict()
     assert d["weights"] == [0.33, 16.0, 16.0, 0.069, 0.069]
-    assert d["gain_modes"][0] == {"mode": "adaptive", "mu": 0.02, "window": 1}
+    assert d["gain_modes"][0] == {"mode": "adaptive", "mu": 0.02, "window": 1, "leak": 0.0}
     again = asmc.AsmcConfig.from_dict(d)
     assert again.to_dict() == d
     c["tracking.kv"] = 4.0
@@ -168,8 +168,10 @@ def test_every_config_key_comes_from_the_core_and_errors_name_it():
         with pytest.raises(ValueError, match=re.escape(message)):
             c[key] = value
     assert c.to_dict() == asmc.AsmcConfig.sawyer().to_dict()  # every refused change left it as it was
-    c["gain_modes"] = [{"mode": "adaptive"}] + [{"mode": "fixed"}] * 4  # μ and the window default to the paper's
-    assert c["gain_modes"][:2] == [{"mode": "adaptive", "mu": 0.02, "window": 1}, {"mode": "fixed"}]
+    c["gain_modes"] = [{"mode": "adaptive"}] + [{"mode": "fixed"}] * 4  # μ, the window and the leak: the paper's
+    assert c["gain_modes"][:2] == [{"mode": "adaptive", "mu": 0.02, "window": 1, "leak": 0.0}, {"mode": "fixed"}]
+    with pytest.raises(ValueError, match=re.escape("gain_modes.leak")):
+        c["gain_modes"] = [{"mode": "adaptive", "leak": -1.0}] * 5
     c["rate_filter_hz"] = 10
     assert c["rate_filter_hz"] == 10.0
     # The joint count follows posture.q0; every other key carries over.

@@ -53,6 +53,11 @@ ARMS = {"Sawyer": "obstacle-mid"} | {a: f"obstacle-mid-{a.lower()}" for a in ("P
 #: from the strong initial gain W̄ = 1.15 (the other reading of `u⁺x`).
 LAWS = claims.LAWS | {
     "uncapped": {"config.max_weights": [None] * 5},
+    # Law (21) with the leak (`Config::with_leak(SAWYER_LEAK)`): capped as
+    # shipped, uncapped, and capped with a noisy sensor (issue 31's goal).
+    "leaky": {"config.gain_modes[0,1,2].leak": 0.04},
+    "leaky-uncapped": {"config.gain_modes[0,1,2].leak": 0.04, "config.max_weights": [None] * 5},
+    "leaky-noisy": {"config.gain_modes[0,1,2].leak": 0.04, "sensor.noise": 0.05},
     "strong": {"config.reaching_floor": "none", "config.weights": [0.33, 0.3, 0.3, 1.15, 1.15]},
 }
 #: The runs docs/lateral-force-bound.md's figures on the cap and on W̄ = 1.15 come from.
@@ -75,7 +80,8 @@ def jobs() -> dict[tuple[str, str], list[str]]:
     judged claims read, with each law the reproduction runs it with."""
     wanted = {(n, "shipped") for n in obstacle_scenarios()}
     wanted |= {(n, "paper") for n in ARMS.values()}  # docs/arms.md's paper-law figures
-    wanted |= {("initial-gain-0.069", "uncapped")} | {(n, "strong") for n in STRONG}
+    wanted |= {("initial-gain-0.069", law) for law in ("uncapped", "leaky", "leaky-uncapped", "leaky-noisy")}
+    wanted |= {(n, "strong") for n in STRONG}
     for c in claims.CLAIMS:
         if c.section in SECTIONS:
             wanted |= {(n, "shipped") for n in c.runs}
@@ -285,6 +291,42 @@ def test_the_cap_on_the_normal_gain_stops_its_drift(runs):
     assert uncapped["fz_error_rms"] == pytest.approx(3.21, rel=0.05)
     assert capped["fz_error_rms"] == pytest.approx(2.54, rel=0.05)
     assert uncapped["faults"] == capped["faults"] == []
+
+
+#: Issue 31's goal for the normal-force gain over 2400 s: its trend over the
+#: second half within ±5 %.
+SETTLED = 0.05
+#: The `sawyer` preset's cap on W̄z, a safety net with the leak.
+CAP = 1.0
+
+
+def test_the_leak_settles_the_normal_gain_where_law_21_drifts_to_the_cap(runs):
+    """docs/gain-drift.md: over 2400 s with the Sawyer's loop law (21) as
+    printed drifts W̄z to the cap (above: past 2 without it); with the leak
+    it settles (trend within ±5 %) and never reaches the cap, capped or not,
+    with an exact sensor and with 0.05 N of noise; with the noise the force
+    error meets issue 31's goal (≤ 2.0 N RMS read) and the lateral bound
+    holds."""
+    for law in ("leaky", "leaky-uncapped", "leaky-noisy"):
+        m = runs[("initial-gain-0.069", law)][0]
+        assert m["faults"] == [], (law, m["faults"])
+        assert m["peak_weights"]["z"] < CAP, (law, m["peak_weights"])
+        for row in ("z", "alpha", "beta"):
+            assert abs(m["weights_trend"][row]) <= SETTLED, (law, row, m["weights_trend"])
+    noisy = runs[("initial-gain-0.069", "leaky-noisy")][0]
+    assert noisy["fz_error_rms"] <= 2.0, noisy["fz_error_rms"]
+    assert noisy["max_abs_lateral"] <= 20.0 + READING_BAND, noisy["max_abs_lateral"]
+
+
+def test_over_a_noisy_hour_the_leaky_normal_gain_stays_settled_below_the_cap():
+    """An hour of `dynamic`'s script (scripts/soak.py's soak) with 0.05 N of
+    sensor noise and the leak: W̄z settles and never reaches the cap."""
+    from asmc.sim.scenario import repeated
+
+    result = run(repeated("dynamic", 250.0, 3600.0, {"sensor.noise": 0.05, "config.gain_modes[0,1,2].leak": 0.04}))
+    m = metrics(result.traces, result.limits)
+    assert m["faults"] == [] and m["peak_weights"]["z"] < CAP, (m["faults"], m["peak_weights"])
+    assert abs(m["weights_trend"]["z"]) <= SETTLED, m["weights_trend"]
 
 
 @pytest.mark.parametrize("name", STRONG)

@@ -135,6 +135,7 @@ class NumpyAsmc:
     def __init__(self, cfg):
         self.c = cfg
         self.w = np.array(cfg["weights"], dtype=float)
+        self.w0 = self.w.copy()
         self.prev = None
 
     def step(self, kin, q, qd, f, p_ref, velocity=None, acceleration=None):
@@ -154,11 +155,12 @@ class NumpyAsmc:
         sigma_dot = np.array([f_dot[2], f_dot[3], f_dot[4], np.sign(f[0]) * f_dot[0], np.sign(f[1]) * f_dot[1]])
         phi = sigma + k * sigma_dot  # lines 7–8
         mu = np.array([g["mu"] for g in c["gain_modes"]])
+        leak = np.array([g.get("leak", 0.0) for g in c["gain_modes"]])  # λ, toward W̄(0) (not in the paper)
         if pv["phi"] is not None:  # lines 9–10
             prev = pv["phi"]
             s_eq = np.sign(phi[:3]) * np.sign(prev[:3])
             f_asg = np.where((prev[3:] > 0) & (phi[3:] > 0), 1.0, np.where((prev[3:] > 0) & (phi[3:] < 0), -1.0, 0.0))
-            self.w = np.abs(self.w + ts * mu * np.concatenate([s_eq, f_asg]))
+            self.w = np.abs(self.w + ts * mu * np.concatenate([s_eq, f_asg]) - ts * leak * (self.w - self.w0))
             bound = np.array([np.inf if m is None else m for m in c["max_weights"]])
             self.w = np.minimum(self.w, bound)  # the library's bound (not in the paper)
         # Level 1, (34) with the sign of the environment-on-tool wrench.
@@ -315,7 +317,9 @@ def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
     smc = controller.startswith("asmc")
     cfg = config_for(controller, chain)
     if smc:
-        cfg["gain_modes"] = [{"mode": "adaptive", "mu": 0.5, "window": 1}] * 5  # adapt visibly
+        # adapt visibly, and leak visibly on z, α, β
+        leaky = {"mode": "adaptive", "mu": 0.5, "window": 1, "leak": 3.0}
+        cfg["gain_modes"] = [leaky] * 3 + [{"mode": "adaptive", "mu": 0.5, "window": 1}] * 2
     cfg["safety.max_active_work"] = None  # random forces are no passive contact
     d = cfg.to_dict()
     q0 = np.array(d["posture"]["q0"])

@@ -16,6 +16,10 @@ def test_settled_weights_are_the_mean_over_the_second_half():
     m = metrics(Traces(t, z6, z6, z6, weights, z5, z5, z5.astype(bool)), Limits(settle=0.0))
     assert m["settled_weights"] == pytest.approx(dict.fromkeys(ROWS, 7.0))  # mean of 5 … 9
     assert m["final_weights"] == pytest.approx(dict.fromkeys(ROWS, 9.0))
+    weights[3] = 20.0  # a peak mid-run: what `peak_weights` holds against the cap
+    peak = metrics(Traces(t, z6, z6, z6, weights, z5, z5, z5.astype(bool)), Limits(settle=0.0))["peak_weights"]
+    assert peak == pytest.approx(dict.fromkeys(ROWS, 20.0))
+    weights[3] = 3.0
     # the trend over the second half: (mean of 7 … 9) − (mean of 5, 6), over 7
     assert m["weights_trend"] == pytest.approx(dict.fromkeys(ROWS, (8.0 - 5.5) / 7.0))
 

@@ -47,14 +47,13 @@ def test_keys_split_into_names_and_indices_and_join_back():
         ("config.weights[3]", ["config", "weights", 3]),
         ("obstacle[0].path[12].t", ["obstacle", 0, "path", 12, "t"]),
         ("config.weights[3,4]", ["config", "weights", (3, 4)]),
+        ("config.gain_modes[0,2].leak", ["config", "gain_modes", (0, 2), "leak"]),
     ]:
         assert split_key(key) == parts
         assert join_key(parts) == key
     for bad in ("", ".x", "a..b", "a[x]", "a[1", "[0]", "a b", "a[1,]"):
         with pytest.raises(ScenarioError, match="not a key"):
             split_key(bad)
-    with pytest.raises(ScenarioError, match=r"several indices \[i,j\] only at the end"):
-        split_key("obstacle[0,1].size")
 
 
 def test_an_index_sets_one_element_of_a_list_anywhere():
@@ -78,6 +77,8 @@ def test_an_index_sets_one_element_of_a_list_anywhere():
     both = Scenario.load("obstacle-mid", {"config.weights[3,4]": 1.15, "scene.servo_kp[0, 6]": 1.0})
     assert both.controller_config()["weights"] == [0.33, 0.3, 0.3, 1.15, 1.15]
     assert both.scene_config().servo_kp == (1.0,) + (51200.0,) * 3 + (32000.0,) * 2 + (1.0,)
+    rows = Scenario.load("obstacle-mid", {"config.gain_modes[0,2].leak": 0.5}).controller_config()["gain_modes"]
+    assert [g["leak"] for g in rows] == [0.5, 0.0, 0.5, 0.0, 0.0]  # the rest of the key in each row named
 
 
 @pytest.mark.parametrize(

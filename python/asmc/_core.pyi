@@ -427,9 +427,10 @@ class AsmcConfig:
     - ``weights`` (—): initial weights W̄ per level-1 row (z, α, β, x, y); the effective gain is W̄
       u⁺. Default: sawyer() [0.33, 0.3, 0.3, 0.069, 0.069], paper() [0.33, 16.0, 16.0, 0.069,
       0.069].
-    - ``gain_modes`` (—): per row {mode: adaptive, mu (1/s), window (ticks)} — ASG, eqs. (21)–(22) —
-      or {mode: fixed} — FSG. Default: sawyer() 5 × {'mode': 'adaptive', 'mu': 0.02, 'window': 1},
-      paper() 5 × {'mode': 'adaptive', 'mu': 0.02, 'window': 1}.
+    - ``gain_modes`` (—): per row {mode: adaptive, mu (1/s), window (ticks), leak (1/s, toward the
+      initial weight; 0: the paper)} — ASG, eqs. (21)–(22) — or {mode: fixed} — FSG. Default:
+      sawyer() 5 × {'mode': 'adaptive', 'mu': 0.02, 'window': 1, 'leak': 0.0}, paper() 5 × {'mode':
+      'adaptive', 'mu': 0.02, 'window': 1, 'leak': 0.0}.
     - ``max_weights`` (—): upper bounds on the adaptive weights per row (None: unbounded, the
       paper's laws); sawyer: W̄z ≤ 1.0. Default: sawyer() [1.0, None, None, None, None], paper()
       [None, None, None, None, None].

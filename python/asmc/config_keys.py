@@ -64,7 +64,8 @@ ASMC = {
     ),
     "gain_modes": (
         "—",
-        "per row {mode: adaptive, mu (1/s), window (ticks)} — ASG, eqs. (21)–(22) — or {mode: fixed} — FSG",
+        "per row {mode: adaptive, mu (1/s), window (ticks), leak (1/s, toward the initial weight; 0: the paper)}"
+        " — ASG, eqs. (21)–(22) — or {mode: fixed} — FSG",
     ),
     "tracking.kv": ("1/s", "level 2 velocity gain KT,v, eq. (37)"),
     "tracking.kp": ("1/s²", "level 2 position gain KT,p, eq. (37)"),

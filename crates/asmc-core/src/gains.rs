@@ -27,6 +27,25 @@
 //! boundary has been successfully crossed or not" over the window: one
 //! decision per crossing.)
 //!
+//! **Leak.** With a leakage `λ > 0` (not in the paper) each tick also pulls
+//! the weight back toward its initial value `W̄(0)`:
+//!
+//! ```text
+//! W̄(k) = | W̄(k−1) + Ts μ d(k) − Ts λ (W̄(k−1) − W̄(0)) |
+//! ```
+//!
+//! with `d(k) ∈ {−1, 0, +1}` the window's decision above. This is the
+//! σ-modification of robust adaptive control (Ioannou & Kokotović,
+//! *Automatica* 20(5), 1984; Ioannou & Sun, *Robust Adaptive Control*,
+//! 1996, §8.5), the standard cure for parameter drift: an adaptive law
+//! whose grow and shrink decisions balance at any gain (as (21)'s do on a
+//! loop whose latency makes the chattering's period about four ticks, the
+//! drift of `docs/gain-drift.md`) wanders without bound; with the leak it
+//! settles where the mean decision balances the pull, `W̄ = W̄(0) + (μ/λ)
+//! E[d]`, and never leaves `W̄(0) ± μ/λ` once inside it (for `λ Ts ≤ 1`).
+//! So `μ/λ` is the most the adaptation can move the weight, a bound the
+//! designer picks below [`max_weights`](crate::asmc::Config::max_weights).
+//!
 //! For `w = 1` these are exactly `sign(φ(k)) sign(φ(k−1))` and
 //! `fASG(φ(k), φ(k−1))`. (The pseudo-code's line 10 reads
 //! `fASG(φin, φeq,prev)`; it must be `φin,prev`, as here: see the errata.)
@@ -65,6 +84,11 @@ pub enum GainMode {
         /// Ticks over which a crossing counts (§3.6.2).
         #[cfg_attr(feature = "serde", serde(default = "default_window"))]
         window: usize,
+        /// Leakage `λ` toward the initial weight, 1/s (≥ 0; 0 is the
+        /// paper's law): the σ-modification of robust adaptive control,
+        /// see [the module docs](self).
+        #[cfg_attr(feature = "serde", serde(default))]
+        leak: f64,
     },
 }
 
@@ -89,6 +113,8 @@ pub enum GainError {
     Mu(f64),
     /// The window is 0 or above [`MAX_WINDOW`].
     Window(usize),
+    /// The leakage `λ` is negative or not finite.
+    Leak(f64),
 }
 
 impl fmt::Display for GainError {
@@ -97,6 +123,7 @@ impl fmt::Display for GainError {
             Self::Weight(w) => write!(f, "weight must be finite and >= 0, not {w}"),
             Self::Mu(m) => write!(f, "adaptation rate mu must be finite and >= 0, not {m}"),
             Self::Window(w) => write!(f, "window must be 1..={MAX_WINDOW} ticks, not {w}"),
+            Self::Leak(l) => write!(f, "leak must be finite and >= 0, not {l}"),
         }
     }
 }
@@ -107,7 +134,7 @@ impl core::error::Error for GainError {}
 ///
 /// ```
 /// use asmc_core::gains::{AdaptiveWeight, ConstraintKind, GainMode};
-/// let mode = GainMode::Adaptive { mu: 0.02, window: 1 };
+/// let mode = GainMode::Adaptive { mu: 0.02, window: 1, leak: 0.0 };
 /// let mut w = AdaptiveWeight::new(ConstraintKind::Inequality, 0.069, mode).unwrap();
 /// w.update(1.0, 0.02); // first sample: no history, holds
 /// w.update(1.0, 0.02); // still violated: grows by Ts μ
@@ -119,6 +146,8 @@ impl core::error::Error for GainError {}
 pub struct AdaptiveWeight {
     kind: ConstraintKind,
     mode: GainMode,
+    /// `W̄(0)`, where the leak pulls back to.
+    initial: f64,
     weight: f64,
     /// The last `len` values of `φ`, newest at `history[0]`.
     history: [f64; MAX_WINDOW],
@@ -131,17 +160,21 @@ impl AdaptiveWeight {
         if !(initial.is_finite() && initial >= 0.0) {
             return Err(GainError::Weight(initial));
         }
-        if let GainMode::Adaptive { mu, window } = mode {
+        if let GainMode::Adaptive { mu, window, leak } = mode {
             if !(mu.is_finite() && mu >= 0.0) {
                 return Err(GainError::Mu(mu));
             }
             if window == 0 || window > MAX_WINDOW {
                 return Err(GainError::Window(window));
             }
+            if !(leak.is_finite() && leak >= 0.0) {
+                return Err(GainError::Leak(leak));
+            }
         }
         Ok(Self {
             kind,
             mode,
+            initial,
             weight: initial,
             history: [0.0; MAX_WINDOW],
             len: 0,
@@ -191,9 +224,10 @@ impl AdaptiveWeight {
         if !phi.is_finite() {
             return self.weight;
         }
-        if let GainMode::Adaptive { mu, window } = self.mode {
+        if let GainMode::Adaptive { mu, window, leak } = self.mode {
             let step = self.direction(phi, window);
-            self.weight = libm::fabs(self.weight + ts * mu * step);
+            let pull = ts * leak * (self.weight - self.initial);
+            self.weight = libm::fabs(self.weight + ts * mu * step - pull);
             // Remember φ (newest first), keeping `window` samples.
             let keep = window.min(MAX_WINDOW);
             let n = self.len.min(keep.saturating_sub(1));
@@ -283,7 +317,16 @@ mod tests {
     const TS: f64 = 0.02;
 
     fn adaptive(kind: ConstraintKind, window: usize) -> AdaptiveWeight {
-        AdaptiveWeight::new(kind, 1.0, GainMode::Adaptive { mu: 1.0, window }).unwrap()
+        AdaptiveWeight::new(
+            kind,
+            1.0,
+            GainMode::Adaptive {
+                mu: 1.0,
+                window,
+                leak: 0.0,
+            },
+        )
+        .unwrap()
     }
 
     /// Eq. (21) with w = 1 is |W + Ts μ sign(φ(k)) sign(φ(k−1))|.
@@ -365,6 +408,101 @@ mod tests {
         }
     }
 
+    fn leaky(initial: f64, mu: f64, leak: f64) -> AdaptiveWeight {
+        let mode = GainMode::Adaptive {
+            mu,
+            window: 1,
+            leak,
+        };
+        AdaptiveWeight::new(ConstraintKind::Equality, initial, mode).unwrap()
+    }
+
+    /// One tick of the leaky law, written out: `|W + Ts μ d − Ts λ (W − W0)|`.
+    #[test]
+    fn the_leak_pulls_toward_the_initial_weight_each_tick() {
+        let (w0, mu, leak) = (0.33, 0.5, 0.2);
+        let mut w = leaky(w0, mu, leak);
+        let mut expect = w0;
+        let mut prev: Option<f64> = None;
+        for &phi in &[1.0, 1.0, 1.0, -1.0, 1.0, 1.0, 1.0, 1.0, -1.0, -1.0] {
+            if let Some(p) = prev {
+                let d = sign(phi) * sign(p);
+                expect = (expect + TS * mu * d - TS * leak * (expect - w0)).abs();
+            }
+            assert!((w.update(phi, TS) - expect).abs() < 1e-15, "φ = {phi}");
+            prev = Some(phi);
+        }
+    }
+
+    /// Persistent growth: without the leak the weight grows without bound
+    /// (μ per second); with it, it settles at W0 + μ/λ and never passes it.
+    #[test]
+    fn a_persistent_violation_settles_at_the_bound_mu_over_lambda() {
+        let (w0, mu, leak) = (0.33, 0.02, 0.05);
+        let (mut paper, mut leaking) = (leaky(w0, mu, 0.0), leaky(w0, mu, leak));
+        for _ in 0..(2400.0 / TS) as usize {
+            paper.update(1.0, TS);
+            leaking.update(1.0, TS);
+            assert!(leaking.weight() <= w0 + mu / leak + 1e-12);
+        }
+        let grown = w0 + (2400.0 - TS) * mu; // the first tick has no history: holds
+        assert!((paper.weight() - grown).abs() < 1e-6, "{}", paper.weight());
+        assert!(
+            (leaking.weight() - (w0 + mu / leak)).abs() < 1e-3,
+            "{}",
+            leaking.weight()
+        );
+    }
+
+    /// Grow and shrink balanced (a chattering of period four ticks, the
+    /// drift's mechanism) with a slight excess of growth: the paper's law
+    /// drifts off, the leaky one settles at W0 + (μ/λ) E[d] and stays inside
+    /// W0 ± μ/λ whatever the sequence.
+    #[test]
+    fn balanced_decisions_drift_without_the_leak_and_settle_with_it() {
+        let (w0, mu, leak) = (0.33, 0.02, 0.05);
+        let (mut paper, mut leaking) = (leaky(w0, mu, 0.0), leaky(w0, mu, leak));
+        // + + − − … with one extra + every 20 ticks: E[d] = (10 − 10 + 2) / 21 …
+        let mut signs = Vec::new();
+        for k in 0..21 {
+            signs.push(if k == 20 || (k / 2) % 2 == 0 {
+                1.0
+            } else {
+                -1.0
+            });
+        }
+        let mut decisions = 0.0;
+        let mut n = 0.0;
+        let mut prev = signs[signs.len() - 1];
+        for &s in &signs {
+            decisions += s * prev;
+            n += 1.0;
+            prev = s;
+        }
+        let mean_d = decisions / n;
+        assert!(mean_d > 0.0);
+        let (mut half, mut end) = (0.0, 0.0);
+        let ticks = (2400.0 / TS) as usize;
+        for k in 0..ticks {
+            let phi = signs[k % signs.len()];
+            paper.update(phi, TS);
+            leaking.update(phi, TS);
+            assert!((leaking.weight() - w0).abs() <= mu / leak + 1e-12);
+            if k == ticks / 2 {
+                half = leaking.weight();
+            }
+        }
+        end += leaking.weight();
+        assert!(
+            paper.weight() > w0 + 0.5 * 2400.0 * mu * mean_d,
+            "{}",
+            paper.weight()
+        );
+        let settled = w0 + mu / leak * mean_d;
+        assert!((end - settled).abs() < 0.01, "{end} vs {settled}");
+        assert!((end - half).abs() < 0.01 * end, "{half} → {end}");
+    }
+
     /// The reaching condition (15) in weight units: an active row must
     /// outrun the tool's speed into the obstacle.
     #[test]
@@ -383,7 +521,11 @@ mod tests {
         let mut w = AdaptiveWeight::new(
             ConstraintKind::Equality,
             0.001,
-            GainMode::Adaptive { mu: 1.0, window: 1 },
+            GainMode::Adaptive {
+                mu: 1.0,
+                window: 1,
+                leak: 0.0,
+            },
         )
         .unwrap();
         for phi in [1.0, -1.0, 1.0, -1.0] {
@@ -403,12 +545,17 @@ mod tests {
         let bad_mu = GainMode::Adaptive {
             mu: -0.1,
             window: 1,
+            leak: 0.0,
         };
         assert_eq!(
             AdaptiveWeight::new(k, 1.0, bad_mu),
             Err(GainError::Mu(-0.1))
         );
-        let bad_window = GainMode::Adaptive { mu: 0.1, window: 0 };
+        let bad_window = GainMode::Adaptive {
+            mu: 0.1,
+            window: 0,
+            leak: 0.0,
+        };
         assert_eq!(
             AdaptiveWeight::new(k, 1.0, bad_window),
             Err(GainError::Window(0))
@@ -416,7 +563,17 @@ mod tests {
         let bad_window = GainMode::Adaptive {
             mu: 0.1,
             window: MAX_WINDOW + 1,
+            leak: 0.0,
         };
         assert!(AdaptiveWeight::new(k, 1.0, bad_window).is_err());
+        let bad_leak = GainMode::Adaptive {
+            mu: 0.1,
+            window: 1,
+            leak: f64::NAN,
+        };
+        assert!(matches!(
+            AdaptiveWeight::new(k, 1.0, bad_leak),
+            Err(GainError::Leak(_))
+        ));
     }
 }

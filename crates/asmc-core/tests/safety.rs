@@ -189,7 +189,11 @@ fn a_bounded_weight_stops_growing_at_its_bound_and_a_bound_below_the_start_is_re
     let q = home();
     let mut c = Config::sawyer();
     c.approach.enabled = false;
-    c.gain_modes[0] = asmc_core::gains::GainMode::Adaptive { mu: 5.0, window: 1 };
+    c.gain_modes[0] = asmc_core::gains::GainMode::Adaptive {
+        mu: 5.0,
+        window: 1,
+        leak: 0.0,
+    };
     assert_eq!(c.max_weights[0], Some(1.0));
     let mut ctl = Asmc::new(common::sawyer(), c).unwrap();
     // Fz held above its reference: φz keeps one sign and W̄z grows by 0.1 a tick.

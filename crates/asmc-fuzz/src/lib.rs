@@ -128,6 +128,7 @@ fn edit_asmc(c: &mut Config<7>, u: &mut Unstructured<'_>) {
             c.gain_modes[i] = GainMode::Adaptive {
                 mu: value(u, 0.02, 1.0),
                 window: usize::from(window % 10),
+                leak: value(u, 0.0, 0.5),
             };
         }
         7 => c.gain_modes[i] = GainMode::Fixed,

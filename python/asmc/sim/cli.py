@@ -221,7 +221,7 @@ def _list_sweeps() -> int:
     from asmc.sim.sweep import SWEEPS, Sweep
 
     rows = []
-    for path in sorted(SWEEPS.glob("*.toml")):
+    for path in sorted(SWEEPS.glob("*.toml"), key=lambda p: p.stem):
         sw = Sweep.load(path)
         rows.append((path.stem, sw.scenario, f"{len(sw.points()) * sw.seeds} runs", sw.description))
     width = [max(len(r[i]) for r in rows) for i in range(3)]

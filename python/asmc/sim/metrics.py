@@ -93,6 +93,7 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
     the weights' mean over the second half (`settled_weights`) and their
     trend there (`weights_trend`: the last quarter's mean less the third
     quarter's, over the second half's mean: 0 for a gain that settled),
+    the most each weight reached (`peak_weights`),
     inequality activity, faults; plain JSON types."""
     n = len(tr.t)
     if n == 0:
@@ -122,6 +123,8 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
             # settles (one tick's value moves with the sliding mode's chatter).
             "settled_weights": dict(zip(ROWS, tr.weights[n // 2 :].mean(axis=0).tolist(), strict=True)),
             "weights_trend": dict(zip(ROWS, _trend(tr.weights).tolist(), strict=True)),
+            # The most each weight reached: against `max_weights` (the cap a safety net only).
+            "peak_weights": dict(zip(ROWS, tr.weights.max(axis=0).tolist(), strict=True)),
             "max_sigma_inequality": {r: float(tr.sigma[:, i].max()) for i, r in enumerate(ROWS) if i >= 3},
             "active_fraction": {r: float(tr.active[:, i].mean()) for i, r in enumerate(ROWS) if i >= 3},
             "active_phases": {r: phases(tr.active[:, i]) for i, r in enumerate(ROWS) if i >= 3},

@@ -394,10 +394,11 @@ class _Placeholder:
     plate_origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
 
 
-def repeated(name: str, period: float, duration: float) -> Scenario:
+def repeated(name: str, period: float, duration: float, overrides: Mapping[str, Any] | None = None) -> Scenario:
     """Shipped scenario `name` with its plate and obstacle keyframes repeated
     every `period` s to fill `duration` s (a soak: the same script lap after
-    lap, the controller's state carried over)."""
+    lap, the controller's state carried over), and `overrides` (as
+    ``--set``) on top."""
     base = Scenario.load(name)
     laps = math.ceil(duration / period)
 
@@ -405,7 +406,8 @@ def repeated(name: str, period: float, duration: float) -> Scenario:
         return [f | {"t": f["t"] + lap * period} for lap in range(laps) for f in copy.deepcopy(frames)]
 
     obstacles = [copy.deepcopy(o) | {"path": shifted(o.get("path", []))} for o in base.obstacle]
-    return Scenario.load(name, {"duration": duration, "plate": shifted(base.plate), "obstacle": obstacles})
+    laps_set = {"duration": duration, "plate": shifted(base.plate), "obstacle": obstacles}
+    return Scenario.load(name, {**(overrides or {}), **laps_set})
 
 
 def names() -> list[str]:
@@ -466,8 +468,9 @@ def _read(path: Path, seen: tuple[Path, ...]) -> dict[str, Any]:
 def split_key(key: str) -> list[KeyPart]:
     """A dotted key with list indices as its parts:
     ``"obstacle[0].path[1].t"`` → ``["obstacle", 0, "path", 1, "t"]``. The
-    last part may name several elements at once, to set them to one value:
-    ``"config.weights[3,4]"`` → ``["config", "weights", (3, 4)]``."""
+    part may name several elements at once, to set them (or the rest of the
+    key in each) to one value: ``"config.weights[3,4]"`` → ``["config",
+    "weights", (3, 4)]``."""
     parts: list[KeyPart] = []
     pos = 0
     while pos < len(key):
@@ -484,8 +487,6 @@ def split_key(key: str) -> list[KeyPart]:
         pos = m.end()
     if not parts or not isinstance(parts[0], str):
         raise ScenarioError(f"{key}: not a key (names joined by dots, list indices as [i] or [i,j])")
-    if any(isinstance(p, tuple) for p in parts[:-1]):
-        raise ScenarioError(f"{key}: several indices [i,j] only at the end of a key")
     return parts
 
 
@@ -508,7 +509,8 @@ def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
     under `config` the rest is the config's own dotted key. An index picks
     one element of a list: ``config.weights[3]``, ``scene.servo_kp[6]``,
     ``sensor.bias[2]``, ``obstacle[0].path[1].t``; several at the end of a
-    key set each to the value: ``config.weights[3,4]``."""
+    key set each to the value: ``config.weights[3,4]``, and within one the
+    rest of the key in each: ``config.gain_modes[0,1,2].leak``."""
     parts = split_key(key)
     head = parts[0]
     if head not in _TOP or head == "extends":
@@ -545,7 +547,8 @@ def _set_dotted(data: dict[str, Any], key: str, value: Any) -> None:
 
 def _set_path(container: Any, parts: list[KeyPart], value: Any, key: str) -> None:
     """``container[parts[0]][parts[1]]… = value``; a missing table key is
-    made, a list index must exist; a last part of several indices sets each."""
+    made, a list index must exist; a part of several indices sets each
+    (``gain_modes[0,1,2].leak``: the leak of three rows)."""
     for i, part in enumerate(parts):
         last = i == len(parts) - 1
         where = join_key(parts[: i + 1])
@@ -560,6 +563,10 @@ def _set_path(container: Any, parts: list[KeyPart], value: Any, key: str) -> Non
         if last:
             for slot in indices or (part,):
                 container[slot] = value
+        elif isinstance(part, tuple):  # several indices: the rest of the key in each
+            for slot in part:
+                _set_path(container, [slot, *parts[i + 1 :]], value, key)
+            return
         else:
             if isinstance(part, str) and part not in container:
                 container[part] = [] if isinstance(parts[i + 1], int | tuple) else {}

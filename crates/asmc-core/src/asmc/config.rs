@@ -143,6 +143,20 @@ pub struct Config<const N: usize> {
     pub safety: Safety,
 }
 
+/// The leak `λ` of the equality rows' weights (z, α, β) for the Sawyer's
+/// loop ([`Config::with_leak`]; not yet on in [`Config::sawyer`], whose
+/// measured results are pinned without it), 1/s: with the paper's `μ = 0.02` the adaptation moves a
+/// weight by at most `μ/λ = 0.5` from its initial value, so `W̄z ≤ 0.83`,
+/// below its cap of 1.0 (which stays as a safety net); the leak's time
+/// constant `1/λ = 25 s` is long against the adaptation's own seconds. From
+/// the map of `docs/gain-drift.md` (72 runs of 2400 s): with it `W̄z`
+/// settles (second-half trend within ±5 %) in 21 of 24 loops (0–20 ms of
+/// latency, two servo bandwidths, 0–0.2 N of noise; the others at 0.2 N),
+/// where the paper's law runs away or collapses in all but the fastest. On
+/// the Sawyer's loop with 0.05 N of noise: `W̄z` 0.33, Fz error 1.96 N RMS.
+/// A loop of 10 ms or more does better with 0.1 there.
+pub const SAWYER_LEAK: f64 = 0.04;
+
 impl Config<7> {
     /// §6.1 as printed, with the Sawyer's home posture `q0`. The printed
     /// orientation weights `W̄eq,α = W̄eq,β = 16` command ±6.4 rad/s²
@@ -152,6 +166,7 @@ impl Config<7> {
         let asg = GainMode::Adaptive {
             mu: 0.02,
             window: 1,
+            leak: 0.0,
         };
         Self {
             ts: 0.02,
@@ -217,6 +232,10 @@ impl Config<7> {
     /// let c = Config::sawyer();
     /// assert_eq!(c.reaching_floor, Some(1.5));
     /// assert_eq!(Config::paper().reaching_floor, None);
+    /// // No leak yet (`with_leak` adds it), none in the paper's law.
+    /// use asmc_core::gains::GainMode;
+    /// assert!(matches!(c.gain_modes[0], GainMode::Adaptive { leak: 0.0, .. }));
+    /// assert!(matches!(Config::paper().gain_modes[0], GainMode::Adaptive { leak: 0.0, .. }));
     /// ```
     pub fn sawyer() -> Self {
         let mut c = Self::paper();
@@ -229,6 +248,30 @@ impl Config<7> {
 }
 
 impl<const N: usize> Config<N> {
+    /// [`Config::sawyer`] with its equality rows' weights (z, α, β) leaking
+    /// back toward their initial values at `leak` (1/s;
+    /// [`SAWYER_LEAK`] is the map's choice): law (21) with the
+    /// σ-modification ([`gains`](crate::gains)), the law that settles on a
+    /// loop with latency and sensor noise, where the paper's law drifts
+    /// `W̄z` up to its cap or collapses it (`docs/gain-drift.md`).
+    ///
+    /// ```
+    /// use asmc_core::asmc::{Config, SAWYER_LEAK};
+    /// use asmc_core::gains::GainMode;
+    /// let c = Config::sawyer().with_leak(SAWYER_LEAK);
+    /// assert!(matches!(c.gain_modes[0], GainMode::Adaptive { leak, .. } if leak == 0.04));
+    /// assert!(matches!(c.gain_modes[3], GainMode::Adaptive { leak: 0.0, .. })); // x, y: (22) as printed
+    /// assert!(c.validate().is_ok());
+    /// ```
+    pub fn with_leak(mut self, leak: f64) -> Self {
+        for mode in &mut self.gain_modes[..3] {
+            if let GainMode::Adaptive { leak: l, .. } = mode {
+                *l = leak;
+            }
+        }
+        self
+    }
+
     /// The same parameters for an arm of `M` joints: only level 3's home
     /// posture (38) depends on the joint count, so it is given anew.
     ///
@@ -296,6 +339,11 @@ impl<const N: usize> Config<N> {
                     field: "gain_modes.window",
                     expected: "1..=8 ticks",
                     value: v as f64,
+                },
+                GainError::Leak(v) => ConfigError {
+                    field: "gain_modes.leak",
+                    expected: "finite and >= 0",
+                    value: v,
                 },
             })?;
         }

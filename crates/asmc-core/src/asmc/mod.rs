@@ -27,7 +27,7 @@ mod tracking;
 
 use nalgebra::{SMatrix, SVector, Vector6};
 
-pub use config::{Approach, Config, NormalRows, Tracking};
+pub use config::{Approach, Config, NormalRows, SAWYER_LEAK, Tracking};
 // The shared tick types, safety and errors, where they were before 0.4.
 pub use crate::error::ConfigError;
 pub use crate::posture::Posture;
