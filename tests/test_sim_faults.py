@@ -32,13 +32,17 @@ EXPECTED = {
     # The raw τx's flip couples 0.02 m · Fy into Fα: the tool tips off and
     # the joint-limit check stops it (docs/safety.md: a gap of the
     # active-work check).
-    "fault-flip-tx": ("stopped", "joint 3 at", (18.5, 20.5)),  # measured 19.52
+    "fault-flip-tx": ("stopped", "joint 3 at", (17.2, 19.2)),  # measured 18.16 (19.52 before the leak)
     "fault-obstacle-slam": ("stopped", "Fz = -", (10.0, 10.6)),  # measured 10.38, −267 N beyond 100 N
     "fault-joint-limit": ("stopped", "joint 6 at", (0.64, 2.64)),  # measured 1.64
-    "fault-out-of-reach": ("stopped", "joint 5 at", (14.5, 16.5)),  # measured 15.50
+    "fault-out-of-reach": ("stopped", "joint 6 at", (14.2, 16.2)),  # measured 15.18 (joint 5 at 15.50 before the leak)
     "fault-drift": ("completed", None, None),
     "fault-soft": ("completed", None, None),
-    "fault-stiff": ("completed", None, None),
+    # The force jumps with the stiffness at the step, at the same
+    # penetration: past the 100 N stop (−117.9 N read at 10.02 s). Held
+    # before the leak of 0.4.0 (true |Fz| 84 N) by the chatter's phase: with
+    # 0.01 N of sensor noise the law as printed stopped in 3 of 3 seeds too.
+    "fault-stiff": ("stopped", "Fz = -", (10.0, 10.1)),
     "fault-contact-lost": ("completed", None, None),
 }
 
@@ -98,11 +102,11 @@ def test_a_drifting_bias_is_held_in_the_reading_and_moves_the_true_force(runs):
     assert (tr.true_wrench[late, 2] - tr.wrench[late, 2]).mean() == pytest.approx(-2.0, abs=0.3)
 
 
-@pytest.mark.parametrize(("name", "lateral", "pressing"), [("fault-flip-fx", 6.5, 21.5), ("fault-flip-tx", 18.5, 20.0)])
+@pytest.mark.parametrize(("name", "lateral", "pressing"), [("fault-flip-fx", 6.5, 21.5), ("fault-flip-tx", 20.0, 20.0)])
 def test_while_a_flipped_axis_goes_undetected_the_contact_forces_stay_bounded(runs, name, lateral, pressing):
     """From the flip (10 s) to the stop the controller pushes the wrong way
     on one axis; the true forces stay within what was measured (0.4.0,
-    the flip on the raw stream): lateral 6.4 N for Fx, 18.2 N for τx — over
+    the flip on the raw stream): lateral 6.4 N for Fx, 19.3 N for τx — over
     Fmax (15 N): the gap docs/safety.md lists — the torques within
     0.4 N·m, the tool pressing at most 21.1 N (Fx) and 17.6 N (τx)."""
     tr = runs[name].traces
@@ -113,18 +117,16 @@ def test_while_a_flipped_axis_goes_undetected_the_contact_forces_stay_bounded(ru
     assert tr.true_wrench[w, 2].min() >= -pressing
 
 
-def test_a_softer_or_stiffer_plate_is_held(runs):
-    for name, rms in (("fault-soft", 2.5), ("fault-stiff", 15.0)):
-        tr = runs[name].traces
-        after = tr.t > 12.0
-        err = tr.wrench[after, 2] + 15.0
-        assert abs(err.mean()) < 2.5 and np.sqrt(np.mean(err**2)) < rms, (name, err.mean())
-    # The true peaks as measured (0.4.0): the stiff plate's impact right
-    # after the change, 83.6 N at 10.48 s; the soft plate's 21.1 N.
-    stiff, soft = runs["fault-stiff"].traces, runs["fault-soft"].traces
-    k = int(np.abs(stiff.true_wrench[:, 2]).argmax())
-    assert 78.0 <= abs(stiff.true_wrench[k, 2]) <= 89.0 and 10.0 <= stiff.t[k] <= 11.0
+def test_a_softer_plate_is_held_and_a_stiffer_one_stops_at_the_step(runs):
+    soft = runs["fault-soft"].traces
+    err = soft.wrench[soft.t > 12.0, 2] + 15.0
+    assert abs(err.mean()) < 2.5 and np.sqrt(np.mean(err**2)) < 2.5, err.mean()
+    # The true peak as measured (0.4.0): the soft plate's 21.1 N.
     assert 19.0 <= np.abs(soft.true_wrench[:, 2]).max() <= 23.0
+    # The stiff plate: the tick after the step reads past the 100 N stop
+    # (the force jumps tenfold at the same penetration) and the arm stops.
+    stiff = runs["fault-stiff"]
+    assert stiff.traces.t[-1] < 10.1 and abs(stiff.traces.wrench[:, 2]).max() < 100.0  # stopped before acting on it
 
 
 def test_lost_contact_is_re_approached_and_found_again(runs):
@@ -133,9 +135,11 @@ def test_lost_contact_is_re_approached_and_found_again(runs):
     assert m["reapproaches"] >= 1
     assert not tr.contact[(tr.t > 11.0) & (tr.t < 15.0)].any(), "pressed on while the plate was away"
     assert tr.contact[(tr.t > 19.0) & (tr.t < 20.0)].all(), "the approach did not find the lowered plate"
-    # The true force's peak as measured (0.4.0): 23.4 N when the plate comes back at 29.9 s.
+    # The true force's peak as measured (0.4.0, the leak): 25.6 N as the
+    # approach meets the lowered plate at 20.1 s (before the leak: 23.4 N
+    # when the plate came back at 29.9 s).
     k = int(np.abs(tr.true_wrench[:, 2]).argmax())
-    assert 21.0 <= abs(tr.true_wrench[k, 2]) <= 26.0 and 29.0 <= tr.t[k] <= 31.0
+    assert 23.0 <= abs(tr.true_wrench[k, 2]) <= 28.0 and 19.0 <= tr.t[k] <= 21.0
     assert tr.contact[tr.t > 30.0].all(), "never back in contact"
     back = tr.t > 32.0
     assert abs(tr.wrench[back, 2].mean() + 15.0) < 1.0

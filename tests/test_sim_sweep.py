@@ -78,7 +78,7 @@ def test_an_index_sets_one_element_of_a_list_anywhere():
     assert both.controller_config()["weights"] == [0.33, 0.3, 0.3, 1.15, 1.15]
     assert both.scene_config().servo_kp == (1.0,) + (51200.0,) * 3 + (32000.0,) * 2 + (1.0,)
     rows = Scenario.load("obstacle-mid", {"config.gain_modes[0,2].leak": 0.5}).controller_config()["gain_modes"]
-    assert [g["leak"] for g in rows] == [0.5, 0.0, 0.5, 0.0, 0.0]  # the rest of the key in each row named
+    assert [g["leak"] for g in rows] == [0.5, 0.04, 0.5, 0.0, 0.0]  # the rest of the key in each row named
 
 
 @pytest.mark.parametrize(

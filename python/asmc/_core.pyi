@@ -429,8 +429,11 @@ class AsmcConfig:
       0.069].
     - ``gain_modes`` (—): per row {mode: adaptive, mu (1/s), window (ticks), leak (1/s, toward the
       initial weight; 0: the paper)} — ASG, eqs. (21)–(22) — or {mode: fixed} — FSG. Default:
-      sawyer() 5 × {'mode': 'adaptive', 'mu': 0.02, 'window': 1, 'leak': 0.0}, paper() 5 × {'mode':
-      'adaptive', 'mu': 0.02, 'window': 1, 'leak': 0.0}.
+      sawyer() [{'mode': 'adaptive', 'mu': 0.02, 'window': 1, 'leak': 0.04}, {'mode': 'adaptive',
+      'mu': 0.02, 'window': 1, 'leak': 0.04}, {'mode': 'adaptive', 'mu': 0.02, 'window': 1, 'leak':
+      0.04}, {'mode': 'adaptive', 'mu': 0.02, 'window': 1, 'leak': 0.0}, {'mode': 'adaptive', 'mu':
+      0.02, 'window': 1, 'leak': 0.0}], paper() 5 × {'mode': 'adaptive', 'mu': 0.02, 'window': 1,
+      'leak': 0.0}.
     - ``max_weights`` (—): upper bounds on the adaptive weights per row (None: unbounded, the
       paper's laws); sawyer: W̄z ≤ 1.0. Default: sawyer() [1.0, None, None, None, None], paper()
       [None, None, None, None, None].

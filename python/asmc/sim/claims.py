@@ -29,8 +29,9 @@ from asmc.sim.figures import constraints, forces, gains, joints, path, pitch
 from asmc.sim.results import Results
 
 #: The laws a paper run is run with: what the shipped `sawyer` preset runs,
-#: and the paper's (only where it differs: ASMC scenarios with obstacles).
-LAWS = {"shipped": {}, "paper": {"config.reaching_floor": "none"}}
+#: and the paper's laws (22) and (21) as printed: no reaching floor, no leak
+#: (run only where it differs most: ASMC scenarios with obstacles).
+LAWS = {"shipped": {}, "paper": {"config.reaching_floor": "none", "config.gain_modes[0,1,2].leak": 0.0}}
 #: §6.5: when the plate is lifted off the table in `dynamic` (s): 80–85 s
 #: it rises, 165–170 s it is put back.
 LIFTED, ON_TABLE = ((85.0, 165.0),), ((0.0, 80.0), (170.0, 250.0))

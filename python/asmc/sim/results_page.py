@@ -57,9 +57,10 @@ def write_page(res: Results, docs: Path, quick: bool = False) -> Path:
         "",
         "Written by `asmc-sim reproduce` (`asmc.sim.reproduce`); every number and figure below comes from that one "
         "command, in this simulation (`asmc.sim`: the MuJoCo Sawyer with the Sawyer's loop), measured as it came "
-        "out. Each claim of the paper's §6–7 beside our number, for the paper's law and, where it differs, for the "
-        "library as shipped (the `sawyer` preset, whose reaching floor keeps the lateral force bound: "
-        "[lateral-force-bound.md](lateral-force-bound.md)).",
+        "out. Each claim of the paper's §6–7 beside our number, for the paper's laws (21)–(22) as printed and, where "
+        "it differs, for the library as shipped (the `sawyer` preset, whose reaching floor keeps the lateral force "
+        "bound, [lateral-force-bound.md](lateral-force-bound.md), and whose leak settles the equality rows' gains, "
+        "[gain-drift.md](gain-drift.md)).",
         "",
     ]
     if quick:

@@ -143,9 +143,8 @@ pub struct Config<const N: usize> {
     pub safety: Safety,
 }
 
-/// The leak `λ` of the equality rows' weights (z, α, β) for the Sawyer's
-/// loop ([`Config::with_leak`]; not yet on in [`Config::sawyer`], whose
-/// measured results are pinned without it), 1/s: with the paper's `μ = 0.02` the adaptation moves a
+/// The leak `λ` of the equality rows' weights (z, α, β) in
+/// [`Config::sawyer`] ([`Config::with_leak`]), 1/s: with the paper's `μ = 0.02` the adaptation moves a
 /// weight by at most `μ/λ = 0.5` from its initial value, so `W̄z ≤ 0.83`,
 /// below its cap of 1.0 (which stays as a safety net); the leak's time
 /// constant `1/λ = 25 s` is long against the adaptation's own seconds. From
@@ -218,7 +217,13 @@ impl Config<7> {
     /// inside `A₁` (about 15 for α, β), so its printed weights correspond to
     /// ours divided by those factors (16/15 ≈ 1.1).
     ///
-    /// It bounds `W̄z` at 1.0 ([`Config::max_weights`]) and turns on the
+    /// Its equality rows' weights (z, α, β) leak back toward their
+    /// initial values at [`SAWYER_LEAK`] ([`Config::with_leak`]): on a
+    /// loop with latency and sensor noise the paper's law drifts `W̄z` up
+    /// to its cap, or collapses it (`docs/gain-drift.md`).
+    ///
+    /// It bounds `W̄z` at 1.0 ([`Config::max_weights`]), a safety net the
+    /// leak keeps it below, and turns on the
     /// [reaching floor](Config::reaching_floor) with
     /// margin 1.5, the library's addition that keeps the lateral force
     /// bound `|Fx| ≤ Fx,max`, `|Fy| ≤ Fy,max` (within the chattering band)
@@ -232,9 +237,9 @@ impl Config<7> {
     /// let c = Config::sawyer();
     /// assert_eq!(c.reaching_floor, Some(1.5));
     /// assert_eq!(Config::paper().reaching_floor, None);
-    /// // No leak yet (`with_leak` adds it), none in the paper's law.
+    /// // The leak on z, α, β; none in the paper's law.
     /// use asmc_core::gains::GainMode;
-    /// assert!(matches!(c.gain_modes[0], GainMode::Adaptive { leak: 0.0, .. }));
+    /// assert!(matches!(c.gain_modes[0], GainMode::Adaptive { leak, .. } if leak > 0.0));
     /// assert!(matches!(Config::paper().gain_modes[0], GainMode::Adaptive { leak: 0.0, .. }));
     /// ```
     pub fn sawyer() -> Self {
@@ -243,7 +248,7 @@ impl Config<7> {
         c.weights[2] = 0.3;
         c.reaching_floor = Some(1.5);
         c.max_weights[0] = Some(1.0);
-        c
+        c.with_leak(SAWYER_LEAK)
     }
 }
 
@@ -258,8 +263,9 @@ impl<const N: usize> Config<N> {
     /// ```
     /// use asmc_core::asmc::{Config, SAWYER_LEAK};
     /// use asmc_core::gains::GainMode;
-    /// let c = Config::sawyer().with_leak(SAWYER_LEAK);
-    /// assert!(matches!(c.gain_modes[0], GainMode::Adaptive { leak, .. } if leak == 0.04));
+    /// let c = Config::sawyer().with_leak(0.1); // a loop of 10 ms or more
+    /// assert!(matches!(c.gain_modes[0], GainMode::Adaptive { leak, .. } if leak == 0.1));
+    /// assert_eq!(Config::sawyer().with_leak(SAWYER_LEAK).gain_modes, Config::sawyer().gain_modes);
     /// assert!(matches!(c.gain_modes[3], GainMode::Adaptive { leak: 0.0, .. })); // x, y: (22) as printed
     /// assert!(c.validate().is_ok());
     /// ```
