@@ -53,7 +53,6 @@ ARMS = {"Sawyer": "obstacle-mid"} | {a: f"obstacle-mid-{a.lower()}" for a in ("P
 #: from the strong initial gain W̄ = 1.15 (the other reading of `u⁺x`).
 LAWS = claims.LAWS | {
     # Law (21) as printed (no leak), with the preset's cap and without it.
-    "capped-paper": {"config.gain_modes[0,1,2].leak": 0.0},
     "uncapped-paper": {"config.gain_modes[0,1,2].leak": 0.0, "config.max_weights": [None] * 5},
     # The shipped law with a noisy sensor (issue 31's goal).
     "noisy": {"sensor.noise": 0.05},
@@ -79,7 +78,7 @@ def jobs() -> dict[tuple[str, str], list[str]]:
     judged claims read, with each law the reproduction runs it with."""
     wanted = {(n, "shipped") for n in obstacle_scenarios()}
     wanted |= {(n, "paper") for n in ARMS.values()}  # docs/arms.md's paper-law figures
-    wanted |= {("initial-gain-0.069", law) for law in ("capped-paper", "uncapped-paper", "noisy")}
+    wanted |= {("initial-gain-0.069", law) for law in ("uncapped-paper", "noisy")}
     wanted |= {(n, "strong") for n in STRONG}
     for c in claims.CLAIMS:
         if c.section in SECTIONS:
@@ -109,8 +108,23 @@ def _run(name: str, law: str, members: list[str]) -> dict[str, tuple[dict[str, A
 def runs() -> dict[tuple[str, str], tuple[dict[str, Any], Run | None]]:
     j = jobs()
     with ProcessPoolExecutor(max_workers=2, mp_context=get_context("spawn")) as pool:
+        hour = pool.submit(_noisy_hour)  # the longest run first, beside the others
         parts = pool.map(_run, [n for n, _ in j], [law for _, law in j], list(j.values()))
-        return {(n, law): v for (_, law), part in zip(j, parts, strict=True) for n, v in part.items()}
+        out = {(n, law): v for (_, law), part in zip(j, parts, strict=True) for n, v in part.items()}
+        return out | {NOISY_HOUR: (hour.result(), None)}
+
+
+#: The key of the noisy hour's metrics in `runs`.
+NOISY_HOUR = ("dynamic for an hour", "noisy")
+
+
+def _noisy_hour() -> dict[str, Any]:
+    """An hour of `dynamic`'s script (scripts/soak.py's soak) with 0.05 N of
+    sensor noise, as shipped: its metrics."""
+    from asmc.sim.scenario import repeated
+
+    result = run(repeated("dynamic", 250.0, 3600.0, {"sensor.noise": 0.05}))
+    return metrics(result.traces, result.limits)
 
 
 @pytest.fixture(scope="module")
@@ -281,19 +295,16 @@ def test_the_papers_law_breaks_the_bound_on_every_arm_as_the_docs_say(runs):
 # ------------------------------------------------------------------ docs/lateral-force-bound.md
 
 
-def test_the_cap_on_the_normal_gain_stops_its_drift(runs):
-    """docs/lateral-force-bound.md, "Decided (0.2.1)": over 2400 s with the
-    Sawyer's loop law (21) as printed drifts W̄z up (0.33 → 2.38, Fz error
-    3.21 N RMS measured 0.4.0); the `sawyer` preset's cap holds it at 1.0
-    and the force error drops (2.54 N RMS)."""
-    capped, uncapped = (
-        runs[("initial-gain-0.069", "capped-paper")][0],
-        runs[("initial-gain-0.069", "uncapped-paper")][0],
-    )
-    assert uncapped["final_weights"]["z"] > 2.0 and capped["final_weights"]["z"] == pytest.approx(1.0, abs=0.01)
+def test_law_21_as_printed_drifts_the_normal_gain(runs):
+    """docs/lateral-force-bound.md, "Found on the way": over 2400 s with the
+    Sawyer's loop law (21) as printed (no leak, no cap) drifts W̄z up (0.33 →
+    2.38, Fz error 3.21 N RMS measured 0.4.0). (The cap that held it at 1.0
+    before the leak, 2.54 N RMS, is no longer run here: the leak keeps every
+    shipped run below it.)"""
+    uncapped = runs[("initial-gain-0.069", "uncapped-paper")][0]
+    assert uncapped["final_weights"]["z"] > 2.0 and uncapped["weights_trend"]["z"] > SETTLED
     assert uncapped["fz_error_rms"] == pytest.approx(3.21, rel=0.05)
-    assert capped["fz_error_rms"] == pytest.approx(2.54, rel=0.05)
-    assert uncapped["faults"] == capped["faults"] == []
+    assert uncapped["faults"] == []
 
 
 #: Issue 31's goal for the normal-force gain over 2400 s: its trend over the
@@ -331,13 +342,10 @@ def test_no_shipped_full_length_run_reaches_the_cap(runs):
     assert not reached, reached
 
 
-def test_over_a_noisy_hour_the_normal_gain_stays_settled_below_the_cap():
-    """An hour of `dynamic`'s script (scripts/soak.py's soak) with 0.05 N of
-    sensor noise: W̄z settles and never reaches the cap."""
-    from asmc.sim.scenario import repeated
-
-    result = run(repeated("dynamic", 250.0, 3600.0, {"sensor.noise": 0.05}))
-    m = metrics(result.traces, result.limits)
+def test_over_a_noisy_hour_the_normal_gain_stays_settled_below_the_cap(runs):
+    """An hour of `dynamic`'s script with 0.05 N of sensor noise: W̄z
+    settles and never reaches the cap."""
+    m = runs[NOISY_HOUR][0]
     assert m["faults"] == [] and m["peak_weights"]["z"] < CAP, (m["faults"], m["peak_weights"])
     assert abs(m["weights_trend"]["z"]) <= SETTLED, m["weights_trend"]
 
