@@ -169,7 +169,8 @@ class NumpyAsmc:
         for i, axis in enumerate(rows):
             h[i, axis] = 1.0 if i < 3 else np.sign(f[axis])
         active = np.array([True, True, True, phi[3] > 0, phi[4] > 0])
-        a1 = -(k[:, None] * h) @ kin.jn
+        scale = np.array(c.get("level1_scale", [1.0] * 5))  # the authors' units (not in the paper)
+        a1 = -((scale * k)[:, None] * h) @ kin.jn
         switch = np.concatenate([np.sign(phi[:3]), (phi[3:] > 0).astype(float)])
         b1 = -self.reaching_floor(kin, qd, f, phi) * switch * c["u_plus"]
         a1[~active] = 0.0
@@ -209,7 +210,8 @@ class NumpyAsmc:
             if phi[row] > 0:
                 into = -np.sign(f[axis]) * v[axis]
                 speed = c["reaching_floor"] * max(into, 0.0) + phi[row] / (c["reaching_stiffness"] * c["reaching_time"])
-                w[row] = max(w[row], speed / c["u_plus"])
+                # a row of A₁ scaled by c moves at W̄ u⁺ / c
+                w[row] = max(w[row], c.get("level1_scale", [1.0] * 5)[row] * speed / c["u_plus"])
         return w
 
 
@@ -271,8 +273,9 @@ def random_tick(rng, q0, kin_fn):
 
 def config_for(controller, chain):
     """The sawyer preset in contact, with ("asmc-floor") or without the
-    reaching floor, or the CAC's paper preset ("admittance"), with the
-    chain's home posture."""
+    reaching floor, the same with level 1 in the authors' units and the
+    floor ("asmc-authors": `level1_scale`), or the CAC's paper preset
+    ("admittance"), with the chain's home posture."""
     if not controller.startswith("asmc"):
         cfg = asmc.AdmittanceConfig.paper()
         cfg["posture.q0"] = list(HOMES[chain.dof])
@@ -280,8 +283,14 @@ def config_for(controller, chain):
     cfg = asmc.AsmcConfig.sawyer()
     cfg["posture.q0"] = list(HOMES[chain.dof])
     cfg["approach.enabled"] = False
-    cfg["reaching_floor"] = 1.5 if controller == "asmc-floor" else None
+    cfg["reaching_floor"] = 1.5 if controller in FLOORED else None
+    if controller == "asmc-authors":
+        cfg["level1_scale"] = [2.0, 15.0, 15.0, 4.0, 4.0]
     return cfg
+
+
+#: The variants with the reaching floor on.
+FLOORED = ("asmc-floor", "asmc-authors")
 
 
 def assert_close(rust, numpy, what):
@@ -290,7 +299,7 @@ def assert_close(rust, numpy, what):
     assert err <= 1e-10 * scale, f"{what}: |Δq̈| = {err:.3e} (|q̈| = {scale:.3g})"
 
 
-@pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "admittance"])
+@pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "asmc-authors", "admittance"])
 def test_one_tick_matches_the_numpy_reference(world, controller):
     model, data, site, chain = world
     rng = np.random.default_rng(11)
@@ -308,7 +317,7 @@ def test_one_tick_matches_the_numpy_reference(world, controller):
         assert_close(rust, numpy, f"{controller} state {i}")
 
 
-@pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "admittance"])
+@pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "asmc-authors", "admittance"])
 def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
     """20 runs of 15 ticks: histories, rate terms, weight adaptation and
     inequality rows switching on and off (with the reaching floor too)."""
@@ -347,7 +356,7 @@ def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
             q = q + qd * 0.02
     if smc:
         assert switched > 20, f"inequality rows were active in only {switched} ticks"
-        assert (floored > 10) == (controller == "asmc-floor"), f"the floor raised the gain in {floored} ticks"
+        assert (floored > 10) == (controller in FLOORED), f"the floor raised the gain in {floored} ticks"
 
 
 @pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "admittance"])

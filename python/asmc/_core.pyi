@@ -412,95 +412,102 @@ class AsmcConfig:
 
     Keys (``config[key]``; unit; what it is; defaults):
 
-    - ``ts`` (s): control period Ts. Default: sawyer() 0.02, paper() 0.02.
+    - ``ts`` (s): control period Ts. Default: sawyer() 0.02, paper() 0.02, authors() 0.02.
     - ``targets.fz_ref`` (N): normal force reference Fz,ref (< 0: pressing; the wrench is the
-      environment's on the tool), eq. (18). Default: sawyer() -15.0, paper() -15.0.
+      environment's on the tool), eq. (18). Default: sawyer() -15.0, paper() -15.0, authors() -15.0.
     - ``targets.fx_max`` (N): lateral force bound Fx,max of the inequality |Fx| ≤ Fx,max, eq. (19).
-      Default: sawyer() 20.0, paper() 20.0.
+      Default: sawyer() 20.0, paper() 20.0, authors() 20.0.
     - ``targets.fy_max`` (N): lateral force bound Fy,max, eq. (19). Default: sawyer() 20.0, paper()
-      20.0.
+      20.0, authors() 20.0.
     - ``targets.k`` (s): rate constants K of φ = σ + K σ̇ per level-1 row (z, α, β, x, y), eqs.
       (27)–(33). Default: sawyer() [0.15, 0.15, 0.15, 0.15, 0.15], paper() [0.15, 0.15, 0.15, 0.15,
-      0.15].
+      0.15], authors() [0.15, 0.15, 0.15, 0.15, 0.15].
     - ``u_plus`` (m/s², rad/s²): switching gain u⁺ of level 1, eq. (34). Default: sawyer() 0.06,
-      paper() 0.06.
+      paper() 0.06, authors() 0.06.
     - ``weights`` (—): initial weights W̄ per level-1 row (z, α, β, x, y); the effective gain is W̄
       u⁺. Default: sawyer() [0.33, 0.3, 0.3, 0.069, 0.069], paper() [0.33, 16.0, 16.0, 0.069,
-      0.069].
+      0.069], authors() [0.33, 16.0, 16.0, 0.069, 0.069].
+    - ``level1_scale`` (—): per-row factors c on level 1's rows of A₁ (z, α, β, x, y), b₁ unscaled:
+      a row moves at W̄ u⁺ / c (1: eq. (34); authors: the authors' code's units, 2, 15, 15, 4, 4).
+      Default: sawyer() [1.0, 1.0, 1.0, 1.0, 1.0], paper() [1.0, 1.0, 1.0, 1.0, 1.0], authors()
+      [2.0, 15.0, 15.0, 4.0, 4.0].
     - ``gain_modes`` (—): per row {mode: adaptive, mu (1/s), window (ticks), leak (1/s, toward the
       initial weight; 0: the paper)} — ASG, eqs. (21)–(22) — or {mode: fixed} — FSG. Default:
       sawyer() [{'mode': 'adaptive', 'mu': 0.02, 'window': 1, 'leak': 0.04}, {'mode': 'adaptive',
       'mu': 0.02, 'window': 1, 'leak': 0.04}, {'mode': 'adaptive', 'mu': 0.02, 'window': 1, 'leak':
       0.04}, {'mode': 'adaptive', 'mu': 0.02, 'window': 1, 'leak': 0.0}, {'mode': 'adaptive', 'mu':
       0.02, 'window': 1, 'leak': 0.0}], paper() 5 × {'mode': 'adaptive', 'mu': 0.02, 'window': 1,
-      'leak': 0.0}.
+      'leak': 0.0}, authors() 5 × {'mode': 'adaptive', 'mu': 0.02, 'window': 1, 'leak': 0.0}.
     - ``max_weights`` (—): upper bounds on the adaptive weights per row (None: unbounded, the
       paper's laws); sawyer: W̄z ≤ 1.0. Default: sawyer() [1.0, None, None, None, None], paper()
-      [None, None, None, None, None].
+      [None, None, None, None, None], authors() [None, None, None, None, None].
     - ``tracking.kv`` (1/s): level 2 velocity gain KT,v, eq. (37). Default: sawyer() 5.0, paper()
-      5.0.
+      5.0, authors() 5.0.
     - ``tracking.kp`` (1/s²): level 2 position gain KT,p, eq. (37). Default: sawyer() 3.0, paper()
-      3.0.
+      3.0, authors() 3.0.
     - ``tracking.u_plus`` (m/s², rad/s²): level 2 switching gain u⁺T, eq. (37). Default: sawyer()
-      0.01, paper() 0.01.
+      0.01, paper() 0.01, authors() 0.01.
     - ``tracking.normal_rows`` (—): level 2's z, α, β rows: zero_error (the paper's A₂ = J with zero
-      error there) or masked. Default: sawyer() 'zero_error', paper() 'zero_error'.
+      error there) or masked. Default: sawyer() 'zero_error', paper() 'zero_error', authors()
+      'zero_error'.
     - ``tracking.max_position_error`` (m): the position error fed to (37) is scaled down to this
-      length. Default: sawyer() 0.05, paper() 0.05.
+      length. Default: sawyer() 0.05, paper() 0.05, authors() 0.05.
     - ``tracking.max_angle_error`` (rad): each angle error fed to (37) is clamped to ± this.
-      Default: sawyer() 0.5, paper() 0.5.
+      Default: sawyer() 0.5, paper() 0.5, authors() 0.5.
     - ``posture.kv`` (1/s): level 3 velocity gain K3,v, eq. (38). Default: sawyer() 0.5, paper()
-      0.5.
+      0.5, authors() 0.5.
     - ``posture.kp`` (1/s²): level 3 position gain K3,p, eq. (38). Default: sawyer() 1.0, paper()
-      1.0.
+      1.0, authors() 1.0.
     - ``posture.q0`` (rad): home posture q0 (one per joint), eq. (38). Default: sawyer() [0.003,
       -0.577, 0.002, 2.044, -0.067, 0.104, 3.382], paper() [0.003, -0.577, 0.002, 2.044, -0.067,
-      0.104, 3.382].
+      0.104, 3.382], authors() [0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382].
     - ``tolerance`` (—): absolute tolerance on singular values in the hierarchy (7)–(8). Default:
-      sawyer() 1e-09, paper() 1e-09.
+      sawyer() 1e-09, paper() 1e-09, authors() 1e-09.
     - ``rate_filter_hz`` (Hz): cut-off of a first-order low-pass on Ḟ (None: the paper's plain
-      backward difference). Default: sawyer() None, paper() None.
+      backward difference). Default: sawyer() None, paper() None, authors() None.
     - ``jacobian_error`` (—): relative Jacobian error je of eq. (45), for §7.4 (0: none; |je| < 1).
-      Default: sawyer() 0.0, paper() 0.0.
+      Default: sawyer() 0.0, paper() 0.0, authors() 0.0.
     - ``reaching_floor`` (—): margin of the reaching floor on active lateral rows (not in the paper;
-      None: the paper's law (22) alone), from condition (15). Default: sawyer() 1.5, paper() None.
+      None: the paper's law (22) alone), from condition (15). Default: sawyer() 1.5, paper() None,
+      authors() None.
     - ``reaching_stiffness`` (N/m): lateral contact stiffness the reaching floor assumes. Default:
-      sawyer() 2000.0, paper() 2000.0.
+      sawyer() 2000.0, paper() 2000.0, authors() 2000.0.
     - ``reaching_time`` (s): time in which the reaching floor takes a violation φ > 0 back. Default:
-      sawyer() 0.1, paper() 0.1.
+      sawyer() 0.1, paper() 0.1, authors() 0.1.
     - ``approach.enabled`` (—): start in the approach phase (else in contact). Default: sawyer()
-      True, paper() True.
+      True, paper() True, authors() True.
     - ``approach.speed`` (m/s): tool speed along its z axis while approaching. Default: sawyer()
-      0.005, paper() 0.005.
+      0.005, paper() 0.005, authors() 0.005.
     - ``approach.switch_force`` (N): switch to contact once Fz ≤ this (< 0). Default: sawyer()
-      -15.0, paper() -15.0.
+      -15.0, paper() -15.0, authors() -15.0.
     - ``approach.gain`` (1/s): rate of the approach's velocity loop. Default: sawyer() 10.0, paper()
-      10.0.
+      10.0, authors() 10.0.
     - ``approach.lost_force`` (N): contact counts as lost while Fz is above this (≤ 0, above
-      switch_force). Default: sawyer() -1.0, paper() -1.0.
+      switch_force). Default: sawyer() -1.0, paper() -1.0, authors() -1.0.
     - ``approach.lost_ticks`` (ticks): after this many ticks of lost contact, approach again (0:
-      never). Default: sawyer() 10, paper() 10.
+      never). Default: sawyer() 10, paper() 10, authors() 10.
     - ``safety.max_normal_force`` (N): stop beyond this |Fz| (Fault ForceLimit). Default: sawyer()
-      100.0, paper() 100.0.
+      100.0, paper() 100.0, authors() 100.0.
     - ``safety.max_lateral_force`` (N): stop beyond this |Fx|, |Fy| (Fault ForceLimit). Default:
-      sawyer() 50.0, paper() 50.0.
+      sawyer() 50.0, paper() 50.0, authors() 50.0.
     - ``safety.max_torque`` (N·m): stop beyond this |Fα|, |Fβ|, |Fγ| (Fault ForceLimit). Default:
-      sawyer() 3.0, paper() 3.0.
+      sawyer() 3.0, paper() 3.0, authors() 3.0.
     - ``safety.max_pull`` (N): stop when Fz pulls beyond this (> 0): a surface only pushes (Fault
-      Pull). Default: sawyer() 5.0, paper() 5.0.
+      Pull). Default: sawyer() 5.0, paper() 5.0, authors() 5.0.
     - ``safety.min_singular_value`` (units of A₁): stop when the active level-1 rows' smallest
-      singular value falls below (Fault Singular, §4.6.2). Default: sawyer() 1e-06, paper() 1e-06.
+      singular value falls below (Fault Singular, §4.6.2). Default: sawyer() 1e-06, paper() 1e-06,
+      authors() 1e-06.
     - ``safety.frozen_ticks`` (ticks): stop after this many bit-identical wrenches in a row (Fault
-      Frozen; 0: off). Default: sawyer() 10, paper() 10.
+      Frozen; 0: off). Default: sawyer() 10, paper() 10, authors() 10.
     - ``safety.max_active_work`` (J): stop when the contact does more work than this on the tool
       along tool x, y (a flipped Fx, Fy; Fault ActiveWork; None: off). Default: sawyer() 1.0,
-      paper() 1.0.
+      paper() 1.0, authors() 1.0.
     - ``safety.max_active_work_torque`` (J): the same about tool x, y (a flipped Fα, Fβ; None: off).
-      Default: sawyer() 0.1, paper() 0.1.
+      Default: sawyer() 0.1, paper() 0.1, authors() 0.1.
     - ``safety.work_time`` (s): forgetting time of the contact-work sums. Default: sawyer() 30.0,
-      paper() 30.0.
+      paper() 30.0, authors() 30.0.
     - ``safety.joint_limit_margin`` (rad or m): stop this far inside a joint's URDF limits (Fault
-      JointLimit; None: off). Default: sawyer() 0.01, paper() 0.01."""
+      JointLimit; None: off). Default: sawyer() 0.01, paper() 0.01, authors() 0.01."""
 
     @staticmethod
     def paper() -> AsmcConfig:
@@ -511,10 +518,12 @@ class AsmcConfig:
     def sawyer() -> AsmcConfig:
         """§6.1 with orientation weights 0.3, the reaching floor at margin 1.5
         (``reaching_floor``), which keeps |Fx|, |Fy| within their limits
-        over obstacles, and W̄z bounded at 1.0 (``max_weights``: a 10 N
-        chattering band on the 8600 N/m plate); the default. Set
-        ``reaching_floor = None`` and ``max_weights = [None] * 5`` for the
-        paper's laws (21)–(22) alone."""
+        over obstacles, the equality rows' weights leaking back toward their
+        initial values (``gain_modes[i].leak`` = 0.04/s: law (21) settles on
+        a loop with latency and noise) and W̄z bounded at 1.0
+        (``max_weights``, a safety net); the default. Set
+        ``reaching_floor = None``, ``gain_modes[0..3].leak = 0`` and
+        ``max_weights = [None] * 5`` for the paper's laws (21)–(22) alone."""
 
     @staticmethod
     def from_dict(d: dict[str, Any]) -> AsmcConfig:

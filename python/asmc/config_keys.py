@@ -58,6 +58,11 @@ ASMC = {
     "targets.k": ("s", "rate constants K of φ = σ + K σ̇ per level-1 row (z, α, β, x, y), eqs. (27)–(33)"),
     "u_plus": ("m/s², rad/s²", "switching gain u⁺ of level 1, eq. (34)"),
     "weights": ("—", "initial weights W̄ per level-1 row (z, α, β, x, y); the effective gain is W̄ u⁺"),
+    "level1_scale": (
+        "—",
+        "per-row factors c on level 1's rows of A₁ (z, α, β, x, y), b₁ unscaled: a row moves at W̄ u⁺ / c"
+        " (1: eq. (34); authors: the authors' code's units, 2, 15, 15, 4, 4)",
+    ),
     "max_weights": (
         "—",
         "upper bounds on the adaptive weights per row (None: unbounded, the paper's laws); sawyer: W̄z ≤ 1.0",
@@ -132,12 +137,12 @@ def keys_of(config: Any) -> list[str]:
 
 def table(kind: str = "asmc") -> list[dict[str, Any]]:
     """Rows of ``key``, ``unit``, ``meaning`` and each preset's default
-    (``sawyer`` and ``paper`` for ``"asmc"``, ``paper`` for ``"admittance"``)."""
+    (``AsmcConfig.PRESETS`` for ``"asmc"``, ``paper`` for ``"admittance"``)."""
     import asmc
 
     presets: dict[str, asmc.AsmcConfig | asmc.AdmittanceConfig]
     if kind == "asmc":
-        described, presets = ASMC, {"sawyer": asmc.AsmcConfig.sawyer(), "paper": asmc.AsmcConfig.paper()}
+        described, presets = ASMC, {p: asmc.AsmcConfig.preset(p) for p in asmc.AsmcConfig.PRESETS}
     elif kind == "admittance":
         described, presets = ADMITTANCE, {"paper": asmc.AdmittanceConfig.paper()}
     else:

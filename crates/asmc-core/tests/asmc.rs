@@ -236,6 +236,7 @@ fn a_singular_level_1_is_a_fault() {
         targets: s.targets,
         u_plus: s.u_plus,
         weights: s.weights,
+        level1_scale: s.level1_scale,
         gain_modes: s.gain_modes,
         max_weights: s.max_weights,
         tracking: s.tracking,
@@ -423,16 +424,7 @@ fn a_wall_in_the_path_is_yielded_to_and_tracking_resumes_after_it() {
     // The reference runs 30 mm in +x (t = 1..4 s) into a wall 10 mm ahead,
     // stays 3 s, and comes back (t = 7..10 s). Without yielding the wall
     // would push back with 2 kN/m × 20 mm = 40 N.
-    let scene = Scene {
-        wall: Some((0.010, 2000.0)),
-        reference: Box::new(|t, p0| {
-            let s = ((t - 1.0) / 3.0).clamp(0.0, 1.0) - ((t - 7.0) / 3.0).clamp(0.0, 1.0);
-            let mut r = *p0;
-            r[0] += 0.03 * s;
-            r
-        }),
-        ..Scene::resting(0.0017)
-    };
+    let scene = wall_scene();
     let tr = run(in_contact(), 14.0, &scene);
     let band = 0.02 * 0.06 * 0.069 * 2000.0 + 1.0;
     let worst = tr
@@ -457,6 +449,104 @@ fn a_wall_in_the_path_is_yielded_to_and_tracking_resumes_after_it() {
     assert!(
         worst_late < 0.002,
         "tracking error after the wall {worst_late} m"
+    );
+}
+
+/// The wall of the test above: 30 mm of reference in +x into a wall 10 mm
+/// ahead, and back.
+fn wall_scene() -> Scene {
+    Scene {
+        wall: Some((0.010, 2000.0)),
+        reference: Box::new(|t, p0| {
+            let s = ((t - 1.0) / 3.0).clamp(0.0, 1.0) - ((t - 7.0) / 3.0).clamp(0.0, 1.0);
+            let mut r = *p0;
+            r[0] += 0.03 * s;
+            r
+        }),
+        ..Scene::resting(0.0017)
+    }
+}
+
+#[test]
+fn level_1_in_the_authors_units_is_eq_34_with_the_weights_divided() {
+    // Rows of A₁ scaled by c and b₁ not (`level1_scale`) is the same law as
+    // eq. (34) with every weight — and so the adaptation step μ and the cap
+    // — divided by c, as long as level 1 has full row rank: the same q̈c
+    // on every tick (to round-off), the weights c times larger, the floor
+    // with them. Both controllers see the inputs of one closed loop over
+    // the wall, so the inequality rows, the floor and the adaptation act.
+    use asmc_core::gains::GainMode;
+    let scale = asmc_core::asmc::AUTHORS_LEVEL1_SCALE;
+    let plain = in_contact();
+    let mut scaled = plain;
+    scaled.level1_scale = scale;
+    for (i, &c) in scale.iter().enumerate() {
+        scaled.weights[i] *= c;
+        scaled.max_weights[i] = plain.max_weights[i].map(|m| m * c);
+        if let GainMode::Adaptive { mu, window, leak } = plain.gain_modes[i] {
+            let mu = mu * c;
+            scaled.gain_modes[i] = GainMode::Adaptive { mu, window, leak };
+        }
+    }
+    let mut other = controller(scaled);
+    let (mut ticks, mut active, mut worst) = (0, 0, 0.0_f64);
+    let chain = common::sawyer();
+    let mut ctl = controller(plain);
+    simulate(
+        &chain,
+        plain.posture.q0,
+        plain.ts,
+        10.0,
+        &wall_scene(),
+        |input| {
+            let out = ctl.step(input)?;
+            let o = other.step(input).unwrap();
+            let scale_q = out.qdd.norm().max(1.0);
+            worst = worst.max((out.qdd - o.qdd).norm() / scale_q);
+            for (i, &c) in scale.iter().enumerate() {
+                let (w, v) = (out.diagnostics.weights[i], o.diagnostics.weights[i]);
+                assert!(
+                    (v - c * w).abs() <= 1e-9 * v.abs().max(1.0),
+                    "row {i}: {v} ≠ {c} · {w}"
+                );
+            }
+            active += usize::from(
+                out.diagnostics.active.contains(3) || out.diagnostics.active.contains(4),
+            );
+            ticks += 1;
+            Ok(out)
+        },
+    );
+    println!("{ticks} ticks, {active} with a lateral row active, worst |Δq̈c|/|q̈c| = {worst:.2e}");
+    assert!(
+        active > 20,
+        "the wall never made a lateral row active ({active} ticks)"
+    );
+    assert!(worst < 1e-8, "q̈c differs by {worst:.2e} (relative)");
+    // And the scale acts: the same weights without the division move level 1 slower.
+    let mut unscaled_weights = plain;
+    unscaled_weights.level1_scale = scale;
+    let q0 = plain.posture.q0;
+    let k = kin(&q0, &Q::zeros());
+    let input = Input::new(
+        q0,
+        Q::zeros(),
+        Vector6::new(0.0, 0.0, -5.0, 0.3, 0.0, 0.0),
+        k.pose_vector(),
+    );
+    let fast = k.jacobian_tool * controller(plain).step(&input).unwrap().qdd;
+    let slow = k.jacobian_tool * controller(unscaled_weights).step(&input).unwrap().qdd;
+    assert!(
+        (slow[2] - fast[2] / scale[0]).abs() < 1e-6 * fast[2].abs(),
+        "z: {} vs {}",
+        slow[2],
+        fast[2]
+    );
+    assert!(
+        (slow[3] - fast[3] / scale[1]).abs() < 1e-6 * fast[3].abs(),
+        "α: {} vs {}",
+        slow[3],
+        fast[3]
     );
 }
 

@@ -226,8 +226,8 @@ enum AsmcStatus asmc_chain_pose(const struct AsmcChain *chain,
 // `chain` came from `asmc_chain_from_urdf_*` and is not used after.
 void asmc_chain_free(struct AsmcChain *chain);
 
-// A preset configuration (`preset`: `"paper"`, or `"sawyer"` for the
-// ASMC) of `kind` for `dof` joints (6 or 7) into `*out`; free it with
+// A preset configuration (`preset`: `"paper"`, or for the ASMC also
+// `"sawyer"` or `"authors"`) of `kind` for `dof` joints (6 or 7) into `*out`; free it with
 // [`asmc_config_free`].
 //
 // # Safety

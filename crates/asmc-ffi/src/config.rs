@@ -50,26 +50,24 @@ macro_rules! each_config {
 }
 
 impl AsmcConfig {
-    /// A preset (`"paper"`, or `"sawyer"` for the ASMC) for `dof` joints:
+    /// A preset (`"paper"`, or for the ASMC any of `asmc_core::asmc::PRESETS`) for `dof` joints:
     /// for 6 joints the same parameters with a home posture of zeros (set
     /// `posture.q0` to the arm's).
     pub(crate) fn preset(kind: AsmcControllerKind, preset: &str, dof: usize) -> Result<Self> {
         let bad = || {
+            let names = match kind {
+                AsmcControllerKind::Asmc => asmc_core::asmc::PRESETS
+                    .map(|p| format!("{p:?}"))
+                    .join(", "),
+                AsmcControllerKind::Admittance => "\"paper\"".to_owned(),
+            };
             Error::new(
                 AsmcStatus::BadValue,
-                format!(
-                    "preset: {kind:?} has {}, not {preset:?}",
-                    match kind {
-                        AsmcControllerKind::Asmc => "\"paper\" and \"sawyer\"",
-                        AsmcControllerKind::Admittance => "\"paper\"",
-                    }
-                ),
+                format!("preset: {kind:?} has {names}, not {preset:?}"),
             )
         };
         let asmc = match (kind, preset) {
-            (AsmcControllerKind::Asmc, "paper") => Some(Config::paper()),
-            (AsmcControllerKind::Asmc, "sawyer") => Some(Config::sawyer()),
-            (AsmcControllerKind::Asmc, _) => return Err(bad()),
+            (AsmcControllerKind::Asmc, _) => Some(Config::preset(preset).ok_or_else(bad)?),
             (AsmcControllerKind::Admittance, "paper") => None,
             (AsmcControllerKind::Admittance, _) => return Err(bad()),
         };
@@ -258,8 +256,8 @@ fn lookup<'a>(v: &'a mut Value, key: &str) -> Result<&'a mut Value> {
     Ok(at)
 }
 
-/// A preset configuration (`preset`: `"paper"`, or `"sawyer"` for the
-/// ASMC) of `kind` for `dof` joints (6 or 7) into `*out`; free it with
+/// A preset configuration (`preset`: `"paper"`, or for the ASMC also
+/// `"sawyer"` or `"authors"`) of `kind` for `dof` joints (6 or 7) into `*out`; free it with
 /// [`asmc_config_free`].
 ///
 /// # Safety

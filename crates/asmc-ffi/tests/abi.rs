@@ -201,3 +201,48 @@ fn six_joints_and_the_admittance_controller_work_as_seven_and_the_asmc() {
         }
     }
 }
+
+#[test]
+fn every_preset_of_the_core_is_one_of_the_abi_and_a_wrong_name_lists_them() {
+    for preset in asmc_core::asmc::PRESETS {
+        let mut config = ptr::null_mut();
+        unsafe {
+            ok(asmc_config_new(
+                AsmcControllerKind::Asmc,
+                c(preset).as_ptr(),
+                7,
+                &mut config,
+            ));
+            let (mut scale, mut len) = ([0.0; 5], 0);
+            ok(asmc_config_get(
+                config,
+                c("level1_scale").as_ptr(),
+                scale.as_mut_ptr(),
+                5,
+                &mut len,
+            ));
+            let expected = asmc_core::asmc::Config::preset(preset)
+                .unwrap()
+                .level1_scale;
+            assert_eq!((len, scale), (5, expected), "{preset}");
+            asmc_config_free(config);
+        }
+    }
+    let mut config = ptr::null_mut();
+    let status = unsafe {
+        asmc_config_new(
+            AsmcControllerKind::Asmc,
+            c("author").as_ptr(),
+            7,
+            &mut config,
+        )
+    };
+    assert_eq!(status, AsmcStatus::BadValue);
+    let message = unsafe { CStr::from_ptr(asmc_last_error()) }
+        .to_string_lossy()
+        .into_owned();
+    assert!(
+        message.contains(r#""sawyer", "paper", "authors", not "author""#),
+        "{message}"
+    );
+}

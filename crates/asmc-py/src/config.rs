@@ -314,15 +314,49 @@ config_methods!(AsmcConfig, AnyAsmcConfig, CoreConfig::sawyer(), {
 
     /// §6.1 with orientation weights 0.3, the reaching floor at margin 1.5
     /// (``reaching_floor``), which keeps |Fx|, |Fy| within their limits
-    /// over obstacles, and W̄z bounded at 1.0 (``max_weights``: a 10 N
-    /// chattering band on the 8600 N/m plate); the default. Set
-    /// ``reaching_floor = None`` and ``max_weights = [None] * 5`` for the
-    /// paper's laws (21)–(22) alone.
+    /// over obstacles, the equality rows' weights leaking back toward their
+    /// initial values (``gain_modes[i].leak`` = 0.04/s: law (21) settles on
+    /// a loop with latency and noise) and W̄z bounded at 1.0
+    /// (``max_weights``, a safety net); the default. Set
+    /// ``reaching_floor = None``, ``gain_modes[0..3].leak = 0`` and
+    /// ``max_weights = [None] * 5`` for the paper's laws (21)–(22) alone.
     #[staticmethod]
     fn sawyer() -> Self {
         Self {
             inner: CoreConfig::sawyer().into(),
         }
+    }
+
+    /// §6.1 as printed in the units of the authors' robot code: the
+    /// printed weights with level 1's rows of A₁ multiplied by
+    /// ``level1_scale`` = [2, 15, 15, 4, 4] (z, α, β, x, y), so W̄α = 16
+    /// acts as 16/15 does in eq. (34)'s units; otherwise ``paper()``.
+    #[staticmethod]
+    fn authors() -> Self {
+        Self {
+            inner: CoreConfig::authors().into(),
+        }
+    }
+
+    /// A preset by name, one of ``AsmcConfig.PRESETS`` (ValueError for
+    /// another).
+    #[staticmethod]
+    fn preset(name: &str) -> PyResult<Self> {
+        CoreConfig::preset(name)
+            .map(|c| Self { inner: c.into() })
+            .ok_or_else(|| {
+                PyValueError::new_err(format!(
+                    "preset: the ASMC has {}, not {name:?}",
+                    asmc_core::asmc::PRESETS.join(", ")
+                ))
+            })
+    }
+
+    /// The presets' names, the default first.
+    #[classattr]
+    #[allow(non_snake_case)]
+    fn PRESETS() -> Vec<&'static str> {
+        asmc_core::asmc::PRESETS.to_vec()
     }
 });
 

@@ -367,8 +367,8 @@ def _orientation_claim(res: Results) -> tuple[str, str]:
         + "; ".join(f"{n} {_times(v)}" for n, v in settle.items())
         + "; Fz error RMS: "
         + ", ".join(f"{n} {res.m(n)['fz_error_rms']:.2f} N" for n in settle)
-        + " (the ASMC with the `sawyer` preset's orientation weights W̄α = W̄β = 0.3; the printed 16 rocks the "
-        "tool off the surface here)"
+        + " (the ASMC with the `sawyer` preset's orientation weights W̄α = W̄β = 0.3; the printed 16 in eq. (34)'s "
+        "units rock the arm into a joint limit here, and in the authors' units settle no faster: authors-units.md)"
     )
     judged = verdict(
         _worst(settle["fast-tilt-cac"]) > _worst(settle["fast-tilt-asmc"]),

@@ -61,7 +61,12 @@ REGISTRY: dict[str, ControllerKind] = {
     k.name: k
     for k in (
         ControllerKind(
-            "asmc", "adaptive sliding-mode control (§3–4)", asmc.AsmcConfig, asmc.Asmc, ("sawyer", "paper"), True
+            "asmc",
+            "adaptive sliding-mode control (§3–4)",
+            asmc.AsmcConfig,
+            asmc.Asmc,
+            tuple(asmc.AsmcConfig.PRESETS),
+            True,
         ),
         ControllerKind(
             "cac", "classical admittance control (§5)", asmc.AdmittanceConfig, asmc.Admittance, ("paper",), False

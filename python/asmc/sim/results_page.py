@@ -35,9 +35,10 @@ DISAGREEMENTS = [
     "holds.",
     "- **§7.3, the CAC's slower orientation response**: here the admittance controller, with the paper's "
     "Md, Cd, Kd, brings Fα, Fβ back within ±0.1 N·m within 0.6 s of each tilt, while the ASMC with the "
-    "`sawyer` preset's orientation weights (0.3, not the printed 16, which rock the tool off the surface in this "
-    "scene) takes seconds. The paper's robot code scales level 1 by per-axis factors inside A₁ (see "
-    "`asmc_core::asmc::Config::sawyer`), which we cannot reproduce exactly; the CAC's response depends on its "
+    "`sawyer` preset's orientation weights (0.3) takes seconds. The printed 16 are weights in the units of the "
+    "authors' robot code, which scales level 1 by per-axis factors inside A₁: in eq. (34)'s units they rock the "
+    "arm into a joint limit, in the authors' units (the `authors` preset) they hold the force, but the torques "
+    "settle no faster (4–5 s after the first slow tilt; authors-units.md). The CAC's response depends on its "
     "tuning to the real arm's dynamics.",
     "- **§7.4, the CAC's instability at 5 % Jacobian error**: not reproduced up to 50 %, with the ideal loop or "
     "the Sawyer's, at any servo speed tried. A wrong Jacobian here only distorts the path (in proportion to the "

@@ -14,7 +14,7 @@ Keys (all optional but `controller`; units SI)::
     seed = 0                     # sensor noise
 
     [config]                     # the controller's configuration
-    preset = "sawyer"            # asmc: "sawyer" or "paper"; cac: "paper"
+    preset = "sawyer"            # asmc: "sawyer", "paper" or "authors"; cac: "paper"
     weights = [0.33, 0.3, 0.3, 0.069, 0.069]   # any dotted key of the config
     rate_filter_hz = "none"      # "none" switches an optional field off
 

@@ -96,6 +96,14 @@ pub struct Config<const N: usize> {
     pub u_plus: f64,
     /// Initial weights `W̄` per level-1 row (z, α, β, x, y), ≥ 0.
     pub weights: [f64; LEVEL1_ROWS],
+    /// Per-row factors `c` multiplying level 1's rows of `A₁` (z, α, β, x,
+    /// y), finite and > 0; `b₁` is not scaled, so a row moves at
+    /// `W̄ u⁺ / c` and its weight is in the units of `c`: 1 is eq. (34) as
+    /// printed ([`Config::paper`], [`Config::sawyer`]);
+    /// [`AUTHORS_LEVEL1_SCALE`] the authors' robot code's
+    /// ([`Config::authors`]). The reaching floor is scaled with it, so it
+    /// keeps its speed.
+    pub level1_scale: [f64; LEVEL1_ROWS],
     /// Adaptation per level-1 row: ASG (`μ`, window) or FSG.
     pub gain_modes: [GainMode; LEVEL1_ROWS],
     /// Upper bounds on the adaptive weights per row (`None`: unbounded, the
@@ -156,11 +164,25 @@ pub struct Config<const N: usize> {
 /// A loop of 10 ms or more does better with 0.1 there.
 pub const SAWYER_LEAK: f64 = 0.04;
 
+/// The per-axis factors by which the authors' public robot code for this
+/// controller multiplies level 1 inside `A₁`, rows z, α, β, x, y: about 2
+/// for z, 15 for α and β, 4 for x and y (as read from that code; the
+/// project's transcription of the paper, `EQUATIONS.md`, "Measured in a
+/// simulation prototype"). In these units the printed `W̄α = W̄β = 16`
+/// move a row as `16/15 ≈ 1.07` does in eq. (34)'s, and `W̄z = 0.33` as
+/// `0.165` ([`Config::level1_scale`], [`Config::authors`]).
+pub const AUTHORS_LEVEL1_SCALE: [f64; LEVEL1_ROWS] = [2.0, 15.0, 15.0, 4.0, 4.0];
+
+/// The presets by name, the default first: what [`Config::preset`] takes
+/// (and the Python bindings, the C ABI and the scenarios' `config.preset`).
+pub const PRESETS: [&str; 3] = ["sawyer", "paper", "authors"];
+
 impl Config<7> {
     /// §6.1 as printed, with the Sawyer's home posture `q0`. The printed
     /// orientation weights `W̄eq,α = W̄eq,β = 16` command ±6.4 rad/s²
     /// bang-bang and rock the tool off the surface in simulation; use
-    /// [`Config::sawyer`] to run.
+    /// [`Config::sawyer`] to run, or [`Config::authors`] for the same
+    /// weights in the units of the authors' code.
     pub fn paper() -> Self {
         let asg = GainMode::Adaptive {
             mu: 0.02,
@@ -177,6 +199,7 @@ impl Config<7> {
             },
             u_plus: 0.06,
             weights: [0.33, 16.0, 16.0, 0.069, 0.069],
+            level1_scale: [1.0; LEVEL1_ROWS],
             gain_modes: [asg; LEVEL1_ROWS],
             max_weights: [None; LEVEL1_ROWS],
             tracking: Tracking {
@@ -215,7 +238,8 @@ impl Config<7> {
     /// error in the prototype) — the start for a real robot too. Why 16
     /// fails: the authors' robot code multiplies level 1 by per-axis factors
     /// inside `A₁` (about 15 for α, β), so its printed weights correspond to
-    /// ours divided by those factors (16/15 ≈ 1.1).
+    /// ours divided by those factors (16/15 ≈ 1.1); [`Config::authors`]
+    /// runs them in those units (`docs/authors-units.md`).
     ///
     /// Its equality rows' weights (z, α, β) leak back toward their
     /// initial values at [`SAWYER_LEAK`] ([`Config::with_leak`]): on a
@@ -249,6 +273,46 @@ impl Config<7> {
         c.reaching_floor = Some(1.5);
         c.max_weights[0] = Some(1.0);
         c.with_leak(SAWYER_LEAK)
+    }
+
+    /// §6.1 as printed, in the units of the authors' robot code: the
+    /// printed weights (`W̄z = 0.33`, `W̄α = W̄β = 16`, `W̄x = W̄y = 0.069`)
+    /// with level 1's rows of `A₁` multiplied by [`AUTHORS_LEVEL1_SCALE`]
+    /// ([`Config::level1_scale`]). Everything else is [`Config::paper`]'s:
+    /// laws (21)–(22) as printed (no leak, no cap, no reaching floor).
+    /// `docs/results.md` measures it against [`Config::sawyer`].
+    ///
+    /// ```
+    /// use asmc_core::asmc::{AUTHORS_LEVEL1_SCALE, Config};
+    /// let c = Config::authors();
+    /// assert_eq!(c.weights, Config::paper().weights);
+    /// assert_eq!(c.level1_scale, AUTHORS_LEVEL1_SCALE);
+    /// // The printed W̄α = 16 moves the tilt as 16/15 does in eq. (34)'s units.
+    /// assert!((c.weights[1] / c.level1_scale[1] - 1.0667).abs() < 1e-3);
+    /// assert!(c.validate().is_ok());
+    /// ```
+    pub fn authors() -> Self {
+        Self {
+            level1_scale: AUTHORS_LEVEL1_SCALE,
+            ..Self::paper()
+        }
+    }
+
+    /// A preset by its name in [`PRESETS`]; `None` for another name.
+    ///
+    /// ```
+    /// use asmc_core::asmc::{Config, PRESETS};
+    /// assert_eq!(Config::preset("sawyer"), Some(Config::sawyer()));
+    /// assert!(PRESETS.iter().all(|p| Config::preset(p).is_some()));
+    /// assert_eq!(Config::preset("ideal"), None);
+    /// ```
+    pub fn preset(name: &str) -> Option<Self> {
+        match name {
+            "sawyer" => Some(Self::sawyer()),
+            "paper" => Some(Self::paper()),
+            "authors" => Some(Self::authors()),
+            _ => None,
+        }
     }
 }
 
@@ -298,6 +362,7 @@ impl<const N: usize> Config<N> {
             targets: self.targets,
             u_plus: self.u_plus,
             weights: self.weights,
+            level1_scale: self.level1_scale,
             gain_modes: self.gain_modes,
             max_weights: self.max_weights,
             tracking: self.tracking,
@@ -352,6 +417,9 @@ impl<const N: usize> Config<N> {
                     value: v,
                 },
             })?;
+        }
+        for &c in &self.level1_scale {
+            positive("level1_scale", c)?;
         }
         for (i, max) in self.max_weights.iter().enumerate() {
             if let Some(m) = *max {

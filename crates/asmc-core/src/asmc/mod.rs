@@ -27,7 +27,9 @@ mod tracking;
 
 use nalgebra::{SMatrix, SVector, Vector6};
 
-pub use config::{Approach, Config, NormalRows, SAWYER_LEAK, Tracking};
+pub use config::{
+    AUTHORS_LEVEL1_SCALE, Approach, Config, NormalRows, PRESETS, SAWYER_LEAK, Tracking,
+};
 // The shared tick types, safety and errors, where they were before 0.4.
 pub use crate::error::ConfigError;
 pub use crate::posture::Posture;
@@ -254,13 +256,18 @@ impl<const N: usize> Asmc<N> {
                 }
                 let mut wv = SVector::<f64, LEVEL1_ROWS>::from_fn(|i, _| weights[i].weight());
                 if let Some(margin) = c.reaching_floor {
-                    let contact = (&f, c.reaching_stiffness, c.reaching_time);
-                    floor_lateral_weights(
-                        &mut wv, &values, margin, jn, &input.qd, contact, c.u_plus,
-                    );
+                    floor_lateral_weights(&mut wv, &values, margin, jn, &input.qd, &f, c);
                 }
                 used = wv;
-                level1_task(jn, &f, &values, &c.targets, &wv, c.u_plus)
+                let (mut a, b, mask) = level1_task(jn, &f, &values, &c.targets, &wv, c.u_plus);
+                // The authors' units (`Config::level1_scale`): rows of A₁
+                // scaled, b₁ not.
+                for (row, &s) in c.level1_scale.iter().enumerate() {
+                    if s != 1.0 {
+                        a.row_mut(row).scale_mut(s);
+                    }
+                }
+                (a, b, mask)
             }
             Phase::Approach => approach_task(jn, &input.qd, &c.approach),
         };
@@ -378,9 +385,10 @@ fn floor_lateral_weights<const N: usize>(
     margin: f64,
     jn: &SMatrix<f64, 6, N>,
     qd: &SVector<f64, N>,
-    (f, stiffness, time): (&Vector6<f64>, f64, f64),
-    u_plus: f64,
+    f: &Vector6<f64>,
+    c: &Config<N>,
 ) {
+    let (stiffness, time) = (c.reaching_stiffness, c.reaching_time);
     let active = values.active();
     for (row, axis) in [(3usize, 0usize), (4, 1)] {
         if !active.contains(row) {
@@ -388,6 +396,8 @@ fn floor_lateral_weights<const N: usize>(
         }
         let tool = -sign(f[axis]) * jn.row(axis).dot(&qd.transpose());
         let speed = margin * tool.max(0.0) + values.phi[row].max(0.0) / (stiffness * time);
-        weights[row] = weights[row].max(reaching_floor(1.0, speed, u_plus));
+        // A row of A₁ scaled by c moves at W̄ u⁺ / c: the floor scales with it.
+        let floor = c.level1_scale[row] * reaching_floor(1.0, speed, c.u_plus);
+        weights[row] = weights[row].max(floor);
     }
 }
