@@ -176,7 +176,7 @@ VERDICTS = {
     "6.4": "holds",
     "6.5": "as shipped: holds; paper's law: does not hold",
     "7.2": "holds",
-    "7.3": "does not hold (CAC not slower)",
+    "7.3": "holds as the paper ran it (15° in 3 s: the CAC lags the plate, the ASMC follows it); not at 15° in 1 s",
 }
 
 
@@ -209,6 +209,17 @@ def test_the_verdicts_directions_in_numbers(results):
     assert lifted / table - 1.0 <= 0.1
     # §7.2: the CAC's tracking more than twice the ASMC's error.
     assert m("compare-cac")["tracking_rms"] > 2 * m("compare-asmc")["tracking_rms"]
+    # §7.3 as the paper ran it (docs/tilts.md): 15° in 3 s, the CAC lags the
+    # plate (peak 5.9°, settling 1.0–1.6 s) where the ASMC keeps the tool
+    # within 1.1° of it; at 15° in 1 s the ASMC loses the plate (28°), the
+    # CAC settles (3.0–3.5 s). On the 3° tilts' torques the CAC is faster.
+    tilt = {
+        n: results.run(n).traces.tilt
+        for n in ("steep-tilt-cac", "steep-tilt-asmc", "steep-fast-tilt-cac", "steep-fast-tilt-asmc")
+    }
+    peak = {n: np.degrees(t.max()) for n, t in tilt.items()}
+    assert peak["steep-tilt-cac"] > 3 * peak["steep-tilt-asmc"] and peak["steep-tilt-asmc"] < 2.0, peak
+    assert peak["steep-fast-tilt-asmc"] > 15.0 > peak["steep-fast-tilt-cac"], peak
 
 
 def test_the_jacobian_error_claim_is_not_reproduced(results):

@@ -15,7 +15,7 @@ from asmc.sim.metrics import ROWS, WORK, Limits, Traces
 #: What every tick of a run log has; φ and the joint commands are read too
 #: where the log has them.
 _REQUIRED = ("/wrench", "/pose", "/reference", "/asmc/gains", "/asmc/sigma", "/asmc/status")
-_TOPICS = (*_REQUIRED, "/asmc/phi", "/joint_states", "/log")
+_TOPICS = (*_REQUIRED, "/asmc/phi", "/joint_states", "/log", "/scene")
 _WRENCH = ("fx", "fy", "fz", "tx", "ty", "tz")
 
 
@@ -34,6 +34,7 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
     rows: dict[str, list[Any]] = {t: [] for t in _TOPICS}
     times: list[float] = []
     faults: list[str] = []
+    scene: list[tuple[float, np.ndarray]] = []  # (time, the plate's normal)
     metadata: dict[str, str] = {}
     try:
         with p.open("rb") as f:
@@ -48,6 +49,11 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
                     continue
                 if channel.topic == "/wrench":
                     times.append(message.log_time / 1e9)
+                if channel.topic == "/scene":
+                    plate = _plate_normal(data)
+                    if plate is not None:
+                        scene.append((message.log_time / 1e9, plate))
+                    continue
                 rows[channel.topic].append(data)
         metadata = run_metadata(p)
     except (McapError, json.JSONDecodeError, OSError) as e:
@@ -65,10 +71,12 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
         pos, q = msg["pose"]["position"], msg["pose"]["orientation"]
         return [pos["x"], pos["y"], pos["z"], *rpy_from_quaternion(q["x"], q["y"], q["z"], q["w"])]
 
+    t = np.array(times[:n])
+    poses = np.array([pose(m) for m in rows["/pose"][:n]])
     traces = Traces(
-        t=np.array(times[:n]),
+        t=t,
         wrench=np.array([[m[k] for k in _WRENCH] for m in rows["/wrench"][:n]]),
-        pose=np.array([pose(m) for m in rows["/pose"][:n]]),
+        pose=poses,
         reference=np.array([pose(m) for m in rows["/reference"][:n]]),
         weights=np.array([[m["weights"][r] for r in ROWS] for m in rows["/asmc/gains"][:n]]),
         gains=np.array([[m["effective"][r] for r in ROWS] for m in rows["/asmc/gains"][:n]]),
@@ -87,8 +95,35 @@ def read(path: str | Path) -> tuple[Traces, Limits, dict[str, str]]:
             if len(rows["/joint_states"]) >= n
             else None
         ),
+        tilt=_tilt(t, poses, scene),
     )
     return traces, limits, metadata
+
+
+def _plate_normal(update: dict[str, Any]) -> np.ndarray | None:
+    """The plate's upward normal in a `/scene` update (its cube's z axis),
+    or None if the update has no plate."""
+    for entity in update.get("entities", []):
+        if entity.get("id") == "plate" and entity.get("cubes"):
+            q = entity["cubes"][0]["pose"]["orientation"]
+            w, x, y, z = q["w"], q["x"], q["y"], q["z"]
+            return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+    return None
+
+
+def _tilt(t: np.ndarray, poses: np.ndarray, scene: list[tuple[float, np.ndarray]]) -> np.ndarray | None:
+    """The tool's tilt against the plate at each tick (``Traces.tilt``),
+    the plate's normal interpolated between its `/scene` samples; None for
+    a log without them."""
+    from asmc.sim.measures import tool_tilt
+
+    if not scene:
+        return None
+    ts = np.array([s[0] for s in scene])
+    normals = np.array([s[1] for s in scene])
+    at = np.stack([np.interp(t, ts, normals[:, k]) for k in range(3)], axis=1)
+    at /= np.linalg.norm(at, axis=1, keepdims=True)
+    return tool_tilt(poses, at)
 
 
 def run_metadata(path: Path) -> dict[str, str]:

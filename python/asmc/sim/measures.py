@@ -8,7 +8,8 @@ the results page (docs/results.md); the claims themselves are
 - :func:`mean_gain_between` (§6.5): a gain's mean over stretches of time
   (u⁺z while the plate is lifted against while it lies on the table);
 - :func:`settling_times` (§7.3): how long the torques Fα, Fβ take to settle
-  after each tilt of the plate;
+  after each tilt of the plate; :func:`tilt_settling_times` the same for
+  the tool's tilt against the plate (the paper's own measure, by eye);
 - :func:`stable` (§7.4): whether a run counts as stable.
 """
 
@@ -27,6 +28,11 @@ from asmc.sim.metrics import ROWS, Traces
 SETTLE_BAND = 0.1
 #: §7.3: the moving mean's window, s (longer than the switching's chatter).
 SETTLE_WINDOW = 0.5
+#: §7.3 as the paper ran it: the tool's tilt against the plate has settled
+#: once its moving mean stays within this, rad (1°: a fifteenth of a 15°
+#: tilt, about the tilt that loads the pad with a 0.1 N·m torque — 27
+#: N·m/rad × 0.017 rad ≈ 0.47 N·m — a little more).
+TILT_BAND = np.radians(1.0)
 
 
 def pitch_rms(tr: Traces, settle: float = 1.0) -> float:
@@ -78,28 +84,59 @@ def tilt_steps(plate: Sequence[Mapping[str, Any]]) -> list[tuple[float, float]]:
     return steps
 
 
+def tool_tilt(pose: np.ndarray, plate_normal: np.ndarray) -> np.ndarray:
+    """The tool's tilt against the plate, rad in [0, π]: the angle between
+    the tool's z axis (into the surface), from the pose's roll-pitch-yaw
+    ``[x y z α β γ]`` (``0Rn = Rx(α) Ry(β) Rz(γ)``, so its z axis is
+    ``[sin β, −sin α cos β, cos α cos β]``), and the plate's inward normal
+    (−`plate_normal`, the plate's upward z axis in the base frame). One pose
+    (6) or many (n × 6), with one normal each."""
+    pose, normal = np.asarray(pose, dtype=float), np.asarray(plate_normal, dtype=float)
+    a, b = pose[..., 3], pose[..., 4]
+    tool_z = np.stack([np.sin(b), -np.sin(a) * np.cos(b), np.cos(a) * np.cos(b)], axis=-1)
+    inward = -normal / np.linalg.norm(normal, axis=-1, keepdims=True)
+    # atan2 of |sin| and cos: accurate near 0, where arccos of the dot is not.
+    return np.arctan2(np.linalg.norm(np.cross(tool_z, inward), axis=-1), np.sum(tool_z * inward, axis=-1))
+
+
 def settling_times(tr: Traces, steps: Sequence[tuple[float, float]], horizon: float = 10.0) -> list[float]:
     """For each tilt step (ramp end, next keyframe), the time, s, from the
     ramp's end until the :data:`SETTLE_WINDOW` moving mean of both Fα and
     Fβ stays within ±:data:`SETTLE_BAND` up to the next keyframe (at most
     `horizon` s later); ``inf`` if it does not settle by then."""
-    dt = float(tr.t[1] - tr.t[0])
+    return _settling(tr.t, tr.wrench[:, 3:5], SETTLE_BAND, steps, horizon)
+
+
+def tilt_settling_times(tr: Traces, steps: Sequence[tuple[float, float]], horizon: float = 10.0) -> list[float]:
+    """As :func:`settling_times`, for the tool's tilt against the plate
+    (:attr:`Traces.tilt`, ground truth) within :data:`TILT_BAND`."""
+    if tr.tilt is None:
+        raise ValueError("tilt: the traces have no tool tilt (a run read back from its log has none)")
+    return _settling(tr.t, tr.tilt[:, None], TILT_BAND, steps, horizon)
+
+
+def _settling(
+    t: np.ndarray, signals: np.ndarray, band: float, steps: Sequence[tuple[float, float]], horizon: float
+) -> list[float]:
+    """Settling times of the :data:`SETTLE_WINDOW` moving mean of every
+    column of `signals` into ±`band`, for each (ramp end, next keyframe)."""
+    dt = float(t[1] - t[0])
     n = max(round(SETTLE_WINDOW / dt), 1)
     kernel = np.ones(n) / n
-    mean = np.stack([np.convolve(tr.wrench[:, k], kernel, mode="full")[: len(tr.t)] for k in (3, 4)], axis=1)
+    mean = np.stack([np.convolve(col, kernel, mode="full")[: len(t)] for col in signals.T], axis=1)
     out = []
     for end, following in steps:
         stop = min(following, end + horizon)
-        window = (tr.t >= end) & (tr.t < stop)
+        window = (t >= end) & (t < stop)
         if not window.any():
             continue
-        outside = np.abs(mean[window]).max(axis=1) > SETTLE_BAND
-        t = tr.t[window]
+        outside = np.abs(mean[window]).max(axis=1) > band
+        times = t[window]
         if outside[-1]:
             out.append(float("inf"))
         else:
             last = np.flatnonzero(outside)
-            out.append(float(t[last[-1]] + dt - end) if last.size else 0.0)
+            out.append(float(times[last[-1]] + dt - end) if last.size else 0.0)
     return out
 
 

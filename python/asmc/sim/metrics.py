@@ -47,6 +47,11 @@ class Traces:
     #: The safety monitor's contact work sums after the tick, J, as
     #: :data:`WORK` (``Diagnostics.active_work``).
     work: np.ndarray | None = None
+    #: The tool's tilt against the plate at the tick, rad
+    #: (:func:`asmc.sim.measures.tool_tilt` of the tick's pose and the
+    #: plate's normal; read back from a log's `/scene`, sampled every few
+    #: ticks, in between interpolated).
+    tilt: np.ndarray | None = None
 
     def first(self, n: int) -> Traces:
         """The first `n` ticks (a fault ends a run early; a shorter run of

@@ -33,13 +33,15 @@ DISAGREEMENTS = [
     "yield balances the tracking's pull on the obstacle, which depends on the obstacle's stiffness and the "
     "tracking gains of a scene we could only build from the paper's numbers. The convergence itself, the claim, "
     "holds.",
-    "- **§7.3, the CAC's slower orientation response**: here the admittance controller, with the paper's "
-    "Md, Cd, Kd, brings Fα, Fβ back within ±0.1 N·m within 0.6 s of each tilt, while the ASMC with the "
-    "`sawyer` preset's orientation weights (0.3) takes seconds. The printed 16 are weights in the units of the "
-    "authors' robot code, which scales level 1 by per-axis factors inside A₁: in eq. (34)'s units they rock the "
-    "arm into a joint limit, in the authors' units (the `authors` preset) they hold the force, but the torques "
-    "settle no faster (4–5 s after the first slow tilt; authors-units.md). The CAC's response depends on its "
-    "tuning to the real arm's dynamics.",
+    "- **§7.3, the CAC's slower orientation response**, on the 3° tilts: there the admittance controller, with "
+    "the paper's Md, Cd, Kd, brings Fα, Fβ back within ±0.1 N·m within 0.6 s of each tilt, while the ASMC with "
+    "the `sawyer` preset's orientation weights (0.3) takes seconds. The printed 16 are weights in the units of "
+    "the authors' robot code, which scales level 1 by per-axis factors inside A₁: in eq. (34)'s units they rock "
+    "the arm into a joint limit, in the authors' units (the `authors` preset) they hold the force, but the "
+    "torques settle no faster (authors-units.md). As the paper ran it — 15° tilts, the tool's tilt against the "
+    "plate as the measure, the ASMC's weights of 1 — the claim holds at 5°/s, faster than the CAC's rotation "
+    "damping lets it turn on this contact; at 15°/s the ASMC's bang-bang orientation rows cannot keep up with "
+    "weights of 1 (they can with 3). The map over the tilt's speed and the weights is in tilts.md.",
     "- **§7.4, the CAC's instability at 5 % Jacobian error**: not reproduced up to 50 %, with the ideal loop or "
     "the Sawyer's, at any servo speed tried. A wrong Jacobian here only distorts the path (in proportion to the "
     "error, for both controllers). Whatever made the paper's CAC unstable — the real arm's joint dynamics, "

@@ -22,6 +22,7 @@ import asmc
 from asmc.sim.faults import Sensor as FaultySensor
 from asmc.sim.layout import write as write_layout
 from asmc.sim.loop import Loop
+from asmc.sim.measures import tool_tilt
 from asmc.sim.metrics import ROWS, WORK, Limits, Traces, metrics
 from asmc.sim.scenario import Resolved, Scenario
 from asmc.sim.scene import Scene
@@ -156,6 +157,7 @@ def run(
         true_wrench=(truth := np.zeros((ticks, 6))),
         contact=(contact := np.zeros(ticks, dtype=bool)),
         work=(work := np.zeros((ticks, len(WORK)))),
+        tilt=(tilts := np.zeros(ticks)),
     )
     faulty = FaultySensor(list(parts.faults))
     if ticks:
@@ -209,6 +211,7 @@ def run(
             commands[tick] = command
             contact[tick] = diag.phase == "contact"
             work[tick] = diag.active_work
+            tilts[tick] = tool_tilt(diag.pose, scene.plate_normal())
             done = tick + 1
             k = (tick % CHUNK_TICKS) * steps
             w = loop.advance(command, rows[k : k + steps], sd, sensor, raw)

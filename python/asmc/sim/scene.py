@@ -173,6 +173,7 @@ class Scene:
             "ft": m.site("ft").id,
             "tool_tip": m.site("tool_tip").id,
             "tool": m.body("tool").id,
+            "plate": m.body("plate").id,
             "plate_z": m.joint("plate_z").qposadr[0],
             "plate_z_joint": m.joint("plate_z").id,
         }
@@ -272,6 +273,11 @@ class Scene:
         """Force of the plate's normal spring on the plate, N (up > 0)."""
         k = self.model.jnt_stiffness[self.ids["plate_z_joint"]]
         return -float(k) * float(self.data.qpos[self.ids["plate_z"]])
+
+    def plate_normal(self) -> np.ndarray:
+        """The plate's upward normal (its z axis) in the base frame, at the
+        last physics step (:func:`asmc.sim.measures.tool_tilt` takes it)."""
+        return self.data.xmat[self.ids["plate"]].reshape(3, 3)[:, 2].copy()
 
     def contact_friction(self) -> dict[str, float]:
         """Sliding friction per contact geom, as MuJoCo will combine them."""
