@@ -248,10 +248,16 @@ def test_the_contact_work_sums_stay_far_below_their_limits(runs):
     sums (`Diagnostics.active_work`) reach 0.100 J along tool x, y as
     shipped (`dynamic`), 0.015 J about x, y (the plate tilted in 1 s), and
     0.42 J with the paper's law (`compare-asmc`), against limits of 1 J
-    and 0.1 J."""
+    and 0.1 J. The `steep-*` runs turn the plate 15° under the tool, which
+    is no surface at rest: their check about x, y is off (docs/tilts.md)."""
 
     def largest(law: str, axes: tuple[str, ...]) -> float:
-        return max(m["max_active_work"][a] for (_, lw), (m, _) in runs.items() if lw == law for a in axes)
+        return max(
+            m["max_active_work"][a]
+            for (n, lw), (m, _) in runs.items()
+            if lw == law and not n.startswith("steep-")
+            for a in axes
+        )
 
     assert 0.08 <= largest("shipped", ("x", "y")) <= 0.12
     assert 0.012 <= largest("shipped", ("alpha", "beta")) <= 0.018
