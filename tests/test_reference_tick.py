@@ -49,19 +49,21 @@ def wrap_pose(d):
     return d
 
 
-def pinv(a):
+def pinv(a, rcond=None):
+    """With `rcond` (the config's `relative_tolerance`), singular values up
+    to ``rcond · σ_max`` are dropped too, as ``np.linalg.pinv(a, rcond)``."""
     u, s, vt = np.linalg.svd(a, full_matrices=False)
-    keep = s > TOL
+    keep = s > max(TOL, (rcond or 0.0) * (s.max() if s.size else 0.0))
     return (vt[keep].T / s[keep]) @ u[:, keep].T
 
 
-def hierarchy(tasks):
+def hierarchy(tasks, rcond=None):
     """Eqs. (7)–(8), literally."""
     n = tasks[0][0].shape[1]
     qdd, proj = np.zeros(n), np.eye(n)
     for a, b in tasks:
         an = a @ proj
-        an_pinv = pinv(an)
+        an_pinv = pinv(an, rcond)
         qdd = qdd + an_pinv @ (b - a @ qdd)
         proj = proj @ (np.eye(n) - an_pinv @ an)
     return qdd
@@ -196,7 +198,7 @@ class NumpyAsmc:
             for i in (2, 3, 4):
                 stored_p_ref[i] = kin.p[i]
         self.prev = {"p_ref": stored_p_ref, "pd_ref": pd_ref, "f": f, "phi": phi}
-        return hierarchy([(a1, b1), (kin.j[level2], b2[level2]), (np.eye(len(q)), b3)])
+        return hierarchy([(a1, b1), (kin.j[level2], b2[level2]), (np.eye(len(q)), b3)], c.get("relative_tolerance"))
 
     def reaching_floor(self, kin, qd, f, phi):
         """The weights in b₁: W̄, with the reaching floor (not in the paper;
@@ -241,7 +243,7 @@ class NumpyAdmittance:
         a1 = md[:, None] * kin.jn
         po = c["posture"]
         b3 = -po["kv"] * qd + po["kp"] * (np.array(po["q0"]) - q)
-        return hierarchy([(a1, b1), (np.eye(len(q)), b3)])
+        return hierarchy([(a1, b1), (np.eye(len(q)), b3)], c.get("relative_tolerance"))
 
 
 #: The arms the reference runs on: the paper's 7-joint Sawyer and a 6-joint
@@ -275,10 +277,13 @@ def config_for(controller, chain):
     """The sawyer preset in contact, with ("asmc-floor") or without the
     reaching floor, the same with level 1 in the authors' units and the
     floor ("asmc-authors": `level1_scale`), or the CAC's paper preset
-    ("admittance"), with the chain's home posture."""
+    ("admittance"; "admittance-rcond" with the relative tolerance 0.05 of
+    the hierarchy), with the chain's home posture."""
     if not controller.startswith("asmc"):
         cfg = asmc.AdmittanceConfig.paper()
         cfg["posture.q0"] = list(HOMES[chain.dof])
+        if controller == "admittance-rcond":
+            cfg["relative_tolerance"] = 0.05
         return cfg
     cfg = asmc.AsmcConfig.sawyer()
     cfg["posture.q0"] = list(HOMES[chain.dof])
@@ -299,13 +304,14 @@ def assert_close(rust, numpy, what):
     assert err <= 1e-10 * scale, f"{what}: |Δq̈| = {err:.3e} (|q̈| = {scale:.3g})"
 
 
-@pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "asmc-authors", "admittance"])
+@pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "asmc-authors", "admittance", "admittance-rcond"])
 def test_one_tick_matches_the_numpy_reference(world, controller):
     model, data, site, chain = world
     rng = np.random.default_rng(11)
     cfg = config_for(controller, chain)
     d = cfg.to_dict()
     q0 = np.array(d["posture"]["q0"])
+    truncated = 0
     for i in range(200):
         q, qd, f, p_ref, kin = random_tick(rng, q0, lambda q, qd: Kin(model, data, site, q, qd))
         if controller.startswith("asmc"):
@@ -315,9 +321,14 @@ def test_one_tick_matches_the_numpy_reference(world, controller):
             rust, _ = asmc.Admittance(chain, cfg).step(q, qd, f, p_ref)
             numpy = NumpyAdmittance(d).step(kin, q, qd, f, p_ref)
         assert_close(rust, numpy, f"{controller} state {i}")
+        if controller == "admittance-rcond":
+            s = np.linalg.svd(np.array(d["md"])[:, None] * kin.jn, compute_uv=False)
+            truncated += int(s.min() <= 0.05 * s.max())
+    if controller == "admittance-rcond":
+        assert truncated > 10, f"the relative tolerance dropped a direction in only {truncated} of 200 states"
 
 
-@pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "asmc-authors", "admittance"])
+@pytest.mark.parametrize("controller", ["asmc", "asmc-floor", "asmc-authors", "admittance", "admittance-rcond"])
 def test_sequences_of_ticks_match_the_numpy_reference(world, controller):
     """20 runs of 15 ticks: histories, rate terms, weight adaptation and
     inequality rows switching on and off (with the reaching floor too)."""

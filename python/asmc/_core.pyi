@@ -463,6 +463,9 @@ class AsmcConfig:
       0.104, 3.382], authors() [0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382].
     - ``tolerance`` (—): absolute tolerance on singular values in the hierarchy (7)–(8). Default:
       sawyer() 1e-09, paper() 1e-09, authors() 1e-09.
+    - ``relative_tolerance`` (—): also drop singular values ≤ this × σ_max of each level's block, as
+      NumPy's pinv(rcond) (None: off; the authors' scripts: 0.01). Default: sawyer() None, paper()
+      None, authors() None.
     - ``rate_filter_hz`` (Hz): cut-off of a first-order low-pass on Ḟ (None: the paper's plain
       backward difference). Default: sawyer() None, paper() None, authors() None.
     - ``jacobian_error`` (—): relative Jacobian error je of eq. (45), for §7.4 (0: none; |je| < 1).
@@ -568,6 +571,8 @@ class AdmittanceConfig:
       -0.577, 0.002, 2.044, -0.067, 0.104, 3.382].
     - ``tolerance`` (—): absolute tolerance on singular values in the hierarchy (7)–(8). Default:
       paper() 1e-09.
+    - ``relative_tolerance`` (—): also drop singular values ≤ this × σ_max of each level's block, as
+      NumPy's pinv(rcond) (None: off; the authors' scripts: 0.01). Default: paper() None.
     - ``jacobian_error`` (—): relative Jacobian error je of eq. (45), for §7.4 (0: none; |je| < 1).
       Default: paper() 0.0.
     - ``safety.max_normal_force`` (N): stop beyond this |Fz| (Fault ForceLimit). Default: paper()

@@ -24,6 +24,11 @@ _SHARED = {
     "posture.kp": ("1/s²", "level 3 position gain K3,p, eq. (38)"),
     "posture.q0": ("rad", "home posture q0 (one per joint), eq. (38)"),
     "tolerance": ("—", "absolute tolerance on singular values in the hierarchy (7)–(8)"),
+    "relative_tolerance": (
+        "—",
+        "also drop singular values ≤ this × σ_max of each level's block, as NumPy's pinv(rcond) (None: off;"
+        " the authors' scripts: 0.01)",
+    ),
     "jacobian_error": ("—", "relative Jacobian error je of eq. (45), for §7.4 (0: none; |je| < 1)"),
     "safety.max_normal_force": ("N", "stop beyond this |Fz| (Fault ForceLimit)"),
     "safety.max_lateral_force": ("N", "stop beyond this |Fx|, |Fy| (Fault ForceLimit)"),
@@ -85,6 +90,7 @@ ASMC = {
     "posture.kp": _SHARED["posture.kp"],
     "posture.q0": _SHARED["posture.q0"],
     "tolerance": _SHARED["tolerance"],
+    "relative_tolerance": _SHARED["relative_tolerance"],
     "rate_filter_hz": ("Hz", "cut-off of a first-order low-pass on Ḟ (None: the paper's plain backward difference)"),
     "jacobian_error": _SHARED["jacobian_error"],
     "reaching_floor": (
@@ -114,6 +120,7 @@ ADMITTANCE = {
     "posture.kp": _SHARED["posture.kp"],
     "posture.q0": _SHARED["posture.q0"],
     "tolerance": _SHARED["tolerance"],
+    "relative_tolerance": _SHARED["relative_tolerance"],
     "jacobian_error": _SHARED["jacobian_error"],
     **{k: v for k, v in _SHARED.items() if k.startswith("safety.")},
     "lateral_limits": ("N", "Fx,max, Fy,max for the reported σ only (runs compare with the ASMC's)"),

@@ -69,6 +69,12 @@ pub struct AdmittanceConfig<const N: usize> {
     pub posture: Posture<N>,
     /// Absolute tolerance on singular values in the hierarchy.
     pub tolerance: f64,
+    /// A relative tolerance as well (NumPy's `rcond`): each level drops
+    /// the singular values at or below `rcond · σ_max` of its block
+    /// ([`Hierarchy::with_relative_tolerance`](crate::hierarchy::Hierarchy::with_relative_tolerance)).
+    /// `None` (the presets): the absolute tolerance only; the authors'
+    /// scripts use `Some(0.01)`. In `[0, 1)`.
+    pub relative_tolerance: Option<f64>,
     /// Relative Jacobian error `je` of eq. (45).
     pub jacobian_error: f64,
     /// Safety stops.
@@ -91,6 +97,7 @@ impl AdmittanceConfig<7> {
             ignore_lateral_forces: false,
             posture: s.posture,
             tolerance: s.tolerance,
+            relative_tolerance: None,
             jacobian_error: 0.0,
             safety: s.safety,
             lateral_limits: [s.targets.fx_max, s.targets.fy_max],
@@ -112,6 +119,7 @@ impl<const N: usize> AdmittanceConfig<N> {
             ignore_lateral_forces: self.ignore_lateral_forces,
             posture,
             tolerance: self.tolerance,
+            relative_tolerance: self.relative_tolerance,
             jacobian_error: self.jacobian_error,
             safety: self.safety,
             lateral_limits: self.lateral_limits,
@@ -155,6 +163,11 @@ impl<const N: usize> AdmittanceConfig<N> {
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
             return err("tolerance", "finite and > 0", self.tolerance);
         }
+        if let Some(r) = self.relative_tolerance
+            && !(r.is_finite() && (0.0..1.0).contains(&r))
+        {
+            return err("relative_tolerance", "finite and in [0, 1)", r);
+        }
         if !(self.jacobian_error.is_finite() && self.jacobian_error.abs() < 1.0) {
             return err("jacobian_error", "finite, |je| < 1", self.jacobian_error);
         }
@@ -183,7 +196,7 @@ impl<const N: usize> Admittance<N> {
     /// A controller for `chain` with `config`, validated.
     pub fn new(chain: Chain<N>, config: AdmittanceConfig<N>) -> Result<Self, ConfigError> {
         config.validate()?;
-        let hierarchy = hierarchy_for(config.tolerance)?;
+        let hierarchy = hierarchy_for(config.tolerance, config.relative_tolerance)?;
         Ok(Self {
             chain,
             config,

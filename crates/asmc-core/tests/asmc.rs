@@ -246,6 +246,7 @@ fn a_singular_level_1_is_a_fault() {
             q0: SVector::zeros(),
         },
         tolerance: s.tolerance,
+        relative_tolerance: None,
         rate_filter_hz: None,
         jacobian_error: 0.0,
         reaching_floor: None,
@@ -331,6 +332,21 @@ fn config_errors_name_the_field() {
     assert_eq!(
         Asmc::new(common::sawyer(), c).unwrap_err().field,
         "posture.q0"
+    );
+    for bad in [1.0, -0.1, f64::NAN] {
+        let mut c = Config::sawyer();
+        c.relative_tolerance = Some(bad);
+        let e = Asmc::new(common::sawyer(), c).unwrap_err();
+        assert_eq!(e.field, "relative_tolerance", "{bad}");
+        let mut a = asmc_core::admittance::AdmittanceConfig::paper();
+        a.relative_tolerance = Some(bad);
+        assert_eq!(a.validate().unwrap_err().field, "relative_tolerance");
+    }
+    let mut c = Config::sawyer();
+    c.level1_scale[2] = 0.0;
+    assert_eq!(
+        Asmc::new(common::sawyer(), c).unwrap_err().field,
+        "level1_scale"
     );
     assert!(Config::paper().validate().is_ok());
 }

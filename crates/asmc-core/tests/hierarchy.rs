@@ -114,7 +114,15 @@ struct Fast {
 }
 
 fn fast(p: &Problem) -> Fast {
-    let mut h = Hierarchy::<N>::new(TOL).unwrap();
+    fast_with(p, 0.0)
+}
+
+/// [`fast`] with a relative tolerance `rcond` (0: off).
+fn fast_with(p: &Problem, rcond: f64) -> Fast {
+    let mut h = Hierarchy::<N>::new(TOL)
+        .unwrap()
+        .with_relative_tolerance(rcond)
+        .unwrap();
     let mut out = Fast {
         qdd: SVector::zeros(),
         contributions: vec![],
@@ -169,7 +177,7 @@ fn dyn_task<const M: usize>(a: &SMatrix<f64, M, N>, b: &[f64], active: &[bool]) 
     }
 }
 
-fn oracle(p: &Problem) -> reference::Solution {
+fn oracle(p: &Problem, rcond: f64) -> reference::Solution {
     let mut tasks = vec![
         dyn_task(&p.a1, p.b1.as_slice(), &p.mask1),
         dyn_task(&p.a2, p.b2.as_slice(), &p.mask2),
@@ -182,7 +190,7 @@ fn oracle(p: &Problem) -> reference::Solution {
         ),
         Some(a3) => dyn_task(a3, p.b3.as_slice(), &[true; 3]),
     });
-    reference::solve(&tasks, N, TOL).expect("oracle SVD converged")
+    reference::solve_relative(&tasks, N, TOL, rcond).expect("oracle SVD converged")
 }
 
 fn close(fast: &[f64], oracle: &[f64], scale: f64) -> bool {
@@ -205,8 +213,13 @@ const MAX_CONDITION: f64 = 1e3;
 /// Compares with the oracle; `false` if the problem is too ill-conditioned
 /// for a 1e-9 comparison.
 fn check_against_oracle(p: &Problem) -> bool {
-    let f = fast(p);
-    let o = oracle(p);
+    check_against_oracle_with(p, 0.0)
+}
+
+/// [`check_against_oracle`] with a relative tolerance on both sides.
+fn check_against_oracle_with(p: &Problem, rcond: f64) -> bool {
+    let f = fast_with(p, rcond);
+    let o = oracle(p, rcond);
     if o.conditions.iter().any(|&c| c > MAX_CONDITION) {
         return false;
     }
@@ -234,13 +247,21 @@ fn check_against_oracle(p: &Problem) -> bool {
             i + 1
         );
         // δr = A δq̈: the residual is held to what the q̈ bound implies.
+        // The fast solver reports each level's residual as that level left
+        // it, the oracle with the final q̈. They agree while the levels'
+        // dropped singular values are round-off (lower levels cannot move a
+        // higher one's residual). A relative tolerance drops real ones, and
+        // lower levels then move along those directions, by up to
+        // rcond · σ_max times their step. That is what the truncation means,
+        // so only the final q̈ is compared then (above).
         let res_scale = scale * (1.0 + a_norm);
         assert!(
-            close(
-                f.residuals[i].as_slice(),
-                o.residuals[i].as_slice(),
-                res_scale
-            ),
+            rcond > 0.0
+                || close(
+                    f.residuals[i].as_slice(),
+                    o.residuals[i].as_slice(),
+                    res_scale
+                ),
             "level {} residual: {:?} vs {:?}",
             i + 1,
             f.residuals[i].as_slice(),
@@ -285,6 +306,50 @@ proptest! {
         let compared = check_against_oracle(&problem(seed, ORACLE_FAMILIES[(seed % 5) as usize]));
         prop_assume!(compared, "ill-conditioned");
     }
+}
+
+/// The relative tolerance the comparison below uses: large enough to drop
+/// singular values in many of the problems (tested), as `rcond = 0.01`
+/// does near a singular posture.
+const RCOND: f64 = 0.05;
+
+proptest! {
+    #![proptest_config(ProptestConfig { max_global_rejects: 1_000, ..common::proptest_config(2_000) })]
+
+    /// With a relative tolerance (NumPy's `pinv(A N, rcond)` at each level,
+    /// in the oracle): the same solution, ranks and projectors.
+    #[test]
+    fn fast_matches_oracle_with_a_relative_tolerance(seed in any::<u64>()) {
+        let compared = check_against_oracle_with(&problem(seed, ORACLE_FAMILIES[(seed % 5) as usize]), RCOND);
+        prop_assume!(compared, "ill-conditioned");
+    }
+}
+
+/// The relative tolerance acts: it lowers a level's rank in a good share of
+/// the problems compared above (else that comparison tests nothing new).
+#[test]
+fn a_relative_tolerance_drops_directions_the_absolute_one_keeps() {
+    let lowered = (0..500u64)
+        .filter(|&seed| {
+            let p = problem(seed, ORACLE_FAMILIES[(seed % 5) as usize]);
+            fast_with(&p, RCOND).ranks != fast(&p).ranks
+        })
+        .count();
+    println!("{lowered} of 500 problems lose rank at rcond = {RCOND}");
+    assert!(lowered >= 50, "only {lowered} of 500");
+    assert_eq!(
+        Hierarchy::<N>::new(TOL)
+            .unwrap()
+            .with_relative_tolerance(1.0)
+            .unwrap_err(),
+        HierarchyError::InvalidRelativeTolerance { rcond: 1.0 }
+    );
+    assert!(
+        Hierarchy::<N>::new(TOL)
+            .unwrap()
+            .with_relative_tolerance(f64::NAN)
+            .is_err()
+    );
 }
 
 /// What the second half's seeds are XORed with (the golden ratio's bits).

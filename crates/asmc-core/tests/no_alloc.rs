@@ -56,12 +56,18 @@ fn pose_and_jacobians_do_not_allocate() {
 #[test]
 fn hierarchy_and_pseudo_inverse_do_not_allocate() {
     let mut g = Rng::new(11);
-    let mut h = Hierarchy::<7>::new(DEFAULT_TOLERANCE).unwrap();
+    let absolute = Hierarchy::<7>::new(DEFAULT_TOLERANCE).unwrap();
+    // With a relative tolerance too: one more Jacobi SVD a level.
+    let relative = absolute.clone().with_relative_tolerance(0.05).unwrap();
     let a1: SMatrix<f64, 5, 7> = g.matrix();
     let a2: SMatrix<f64, 6, 7> = g.matrix();
     let deficient: SMatrix<f64, 6, 7> = g.matrix_of_rank(3);
     let (b1, b2, b3) = (g.vector::<5>(), g.vector::<6>(), g.vector::<7>());
-    for (a2, mask) in [(a2, RowMask::ALL), (deficient, RowMask::ALL.with(4, false))] {
+    let cases = [(a2, RowMask::ALL), (deficient, RowMask::ALL.with(4, false))];
+    for (mut h, (a2, mask)) in [absolute, relative]
+        .into_iter()
+        .flat_map(|h| cases.map(|c| (h.clone(), c)))
+    {
         let (n, _) = allocations_in(|| {
             h.reset();
             let l1 = h.add_task(&a1, &b1, mask).unwrap();

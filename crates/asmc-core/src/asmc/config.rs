@@ -120,6 +120,12 @@ pub struct Config<const N: usize> {
     pub posture: Posture<N>,
     /// Absolute tolerance on singular values in the hierarchy.
     pub tolerance: f64,
+    /// A relative tolerance as well (NumPy's `rcond`): each level drops
+    /// the singular values at or below `rcond · σ_max` of its block
+    /// ([`Hierarchy::with_relative_tolerance`](crate::hierarchy::Hierarchy::with_relative_tolerance)).
+    /// `None` (the presets): the absolute tolerance only; the authors'
+    /// scripts use `Some(0.01)`. In `[0, 1)`.
+    pub relative_tolerance: Option<f64>,
     /// Cut-off of a first-order low-pass on the rate `Ḟ`, Hz; `None`
     /// reproduces the paper (plain backward difference, which amplifies
     /// tick-to-tick noise about 1 + 2K/Ts ≈ 16 times).
@@ -216,6 +222,7 @@ impl Config<7> {
                 q0: SVector::from([0.003, -0.577, 0.002, 2.044, -0.067, 0.104, 3.382]),
             },
             tolerance: crate::hierarchy::DEFAULT_TOLERANCE,
+            relative_tolerance: None,
             rate_filter_hz: None,
             jacobian_error: 0.0,
             reaching_floor: None,
@@ -368,6 +375,7 @@ impl<const N: usize> Config<N> {
             tracking: self.tracking,
             posture,
             tolerance: self.tolerance,
+            relative_tolerance: self.relative_tolerance,
             rate_filter_hz: self.rate_filter_hz,
             jacobian_error: self.jacobian_error,
             reaching_floor: self.reaching_floor,
@@ -439,6 +447,14 @@ impl<const N: usize> Config<N> {
         positive("tracking.max_angle_error", tr.max_angle_error)?;
         self.posture.validate()?;
         positive("tolerance", self.tolerance)?;
+        if let Some(r) = self.relative_tolerance {
+            check(
+                r.is_finite() && (0.0..1.0).contains(&r),
+                "relative_tolerance",
+                "finite and in [0, 1)",
+                r,
+            )?;
+        }
         if let Some(hz) = self.rate_filter_hz {
             positive("rate_filter_hz", hz)?;
         }

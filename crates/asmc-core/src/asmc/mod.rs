@@ -83,7 +83,7 @@ impl<const N: usize> Asmc<N> {
     /// validated.
     pub fn new(chain: Chain<N>, config: Config<N>) -> Result<Self, ConfigError> {
         config.validate()?;
-        let hierarchy = hierarchy_for(config.tolerance)?;
+        let hierarchy = hierarchy_for(config.tolerance, config.relative_tolerance)?;
         let mut weights = [AdaptiveWeight::new(ConstraintKind::Equality, 0.0, GainMode::Fixed)
             .map_err(|_| ConfigError {
                 field: "weights",

@@ -437,6 +437,18 @@ pub(super) fn upper_inverse<const K: usize>(
 /// matrix zero): returns `W` and `V` with `X V = W`, `V` orthogonal (`k × k`,
 /// `v[c]` = column `c`), the columns of `W` mutually orthogonal, so that
 /// `X = Σ_c w_c v_cᵀ` and `σ_c = ‖w_c‖`.
+/// The largest singular value of the matrix whose first `k` columns are
+/// `cols` (each of length `R`), from the same one-sided Jacobi SVD; 0 for
+/// `k = 0`. For a relative tolerance ([`Hierarchy::with_relative_tolerance`](super::Hierarchy::with_relative_tolerance)).
+pub(crate) fn sigma_max<const R: usize, const C: usize>(cols: &[[f64; R]; C], k: usize) -> f64 {
+    let k = k.min(C);
+    let (x, _) = jacobi_svd(*cols, k);
+    x.iter()
+        .take(k)
+        .map(|c| libm::sqrt(dot(c, c)))
+        .fold(0.0, f64::max)
+}
+
 fn jacobi_svd<const M: usize, const N: usize>(
     mut w: [[f64; M]; N],
     k: usize,

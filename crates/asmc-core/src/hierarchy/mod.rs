@@ -67,6 +67,11 @@ pub enum HierarchyError {
         /// The rejected value.
         tolerance: f64,
     },
+    /// The relative tolerance is not a finite number in `[0, 1)`.
+    InvalidRelativeTolerance {
+        /// The rejected value.
+        rcond: f64,
+    },
     /// An element of an input is NaN or infinite.
     NonFinite {
         /// Level (1-based) whose input is bad; 0 for [`pseudo_inverse`].
@@ -88,6 +93,12 @@ impl fmt::Display for HierarchyError {
         match self {
             Self::InvalidTolerance { tolerance } => {
                 write!(f, "tolerance must be finite and > 0, not {tolerance}")
+            }
+            Self::InvalidRelativeTolerance { rcond } => {
+                write!(
+                    f,
+                    "relative tolerance must be finite and in [0, 1), not {rcond}"
+                )
             }
             Self::NonFinite {
                 level,
@@ -241,6 +252,8 @@ pub struct Level<const M: usize, const N: usize> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Hierarchy<const N: usize> {
     tolerance: f64,
+    /// `rcond` of [`Hierarchy::with_relative_tolerance`]; 0: off.
+    relative: f64,
     qdd: SVector<f64, N>,
     /// Orthonormal basis of the common null space in the first `free`
     /// columns (`z[c]` = column `c`) of `z[current]`, unused while
@@ -260,6 +273,7 @@ impl<const N: usize> Hierarchy<N> {
         check_tolerance(tolerance)?;
         Ok(Self {
             tolerance,
+            relative: 0.0,
             qdd: SVector::zeros(),
             z: [[[0.0; N]; N]; 2],
             current: 0,
@@ -272,6 +286,53 @@ impl<const N: usize> Hierarchy<N> {
     /// The tolerance on singular values.
     pub fn tolerance(&self) -> f64 {
         self.tolerance
+    }
+
+    /// The same solver with a relative tolerance as well: each level drops
+    /// the singular values of `Aᵢ Nᵢ₋₁` at or below
+    /// `max(tolerance, rcond · σ_max(Aᵢ Nᵢ₋₁))`, as NumPy's
+    /// `pinv(Aᵢ Nᵢ₋₁, rcond)` does (the authors' scripts use
+    /// `rcond = 0.01`). `rcond = 0` turns it off. It costs one Jacobi SVD
+    /// of each level's block a tick.
+    ///
+    /// ```
+    /// use asmc_core::hierarchy::{Hierarchy, RowMask, DEFAULT_TOLERANCE};
+    /// use nalgebra::{SMatrix, SVector};
+    /// // σ = 1 and 0.005: kept by the absolute tolerance, dropped at rcond 0.01.
+    /// let a = SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 0.005);
+    /// let b = SVector::from([1.0, 1.0]);
+    /// let mut abs = Hierarchy::<2>::new(DEFAULT_TOLERANCE).unwrap();
+    /// assert_eq!(abs.add_task(&a, &b, RowMask::ALL).unwrap().rank, 2);
+    /// let mut rel = Hierarchy::<2>::new(DEFAULT_TOLERANCE).unwrap().with_relative_tolerance(0.01).unwrap();
+    /// assert_eq!(rel.add_task(&a, &b, RowMask::ALL).unwrap().rank, 1);
+    /// assert_eq!(rel.solution(), SVector::from([1.0, 0.0]));
+    /// ```
+    pub fn with_relative_tolerance(mut self, rcond: f64) -> Result<Self, HierarchyError> {
+        if !(rcond.is_finite() && (0.0..1.0).contains(&rcond)) {
+            return Err(HierarchyError::InvalidRelativeTolerance { rcond });
+        }
+        self.relative = rcond;
+        Ok(self)
+    }
+
+    /// The relative tolerance (0: off).
+    pub fn relative_tolerance(&self) -> f64 {
+        self.relative
+    }
+
+    /// A level's tolerance: the absolute one, or `rcond σ_max` of the block
+    /// whose first `k` columns are `cols` if that is larger.
+    fn level_tolerance<const R: usize, const C: usize>(
+        &self,
+        cols: &[[f64; R]; C],
+        k: usize,
+    ) -> f64 {
+        if self.relative > 0.0 {
+            self.tolerance
+                .max(self.relative * factor::sigma_max(cols, k))
+        } else {
+            self.tolerance
+        }
     }
 
     /// Start a new solve: `q̈₀ = 0`, `N₀ = I`.
@@ -333,7 +394,7 @@ impl<const N: usize> Hierarchy<N> {
             (SVector::zeros(), 0, 0.0)
         } else if self.identity {
             // The first level: Bᵀ = Aᵀ in joint space.
-            let tol = self.tolerance;
+            let tol = self.level_tolerance(&active, m);
             let mut f = Factor::<M, N>::empty();
             if !f.triangular(&mut active, m, N, tol) {
                 f.pivoted(&mut active_rows(a, rows), m, N, tol);
@@ -384,7 +445,8 @@ impl<const N: usize> Hierarchy<N> {
             for (bc, zc) in b.iter_mut().zip(z).take(free) {
                 *bc = core::array::from_fn(|i| dot(zc, &active[i]));
             }
-            solve_tall(&mut b, m, free, t, self.tolerance, &mut null)
+            let tol = self.level_tolerance(&b, free);
+            solve_tall(&mut b, m, free, t, tol, &mut null)
         } else {
             None
         };
@@ -401,7 +463,7 @@ impl<const N: usize> Hierarchy<N> {
                     }
                     w
                 };
-                let tol = self.tolerance;
+                let tol = self.level_tolerance(&project(), m);
                 let mut f = Factor::<M, L>::empty();
                 if !f.triangular(&mut project(), m, free, tol) {
                     f.pivoted(&mut project(), m, free, tol);
@@ -614,13 +676,25 @@ fn check_finite<const R: usize, const C: usize>(
     }
 }
 
-/// The hierarchy solver of a controller, with its config's `tolerance`.
+/// The hierarchy solver of a controller, with its config's `tolerance`
+/// and `relative_tolerance`.
 pub(crate) fn hierarchy_for<const N: usize>(
     tolerance: f64,
+    relative: Option<f64>,
 ) -> Result<Hierarchy<N>, crate::error::ConfigError> {
-    Hierarchy::new(tolerance).map_err(|_| crate::error::ConfigError {
+    let h = Hierarchy::new(tolerance).map_err(|_| crate::error::ConfigError {
         field: "tolerance",
         expected: "finite and > 0",
         value: tolerance,
-    })
+    })?;
+    match relative {
+        None => Ok(h),
+        Some(rcond) => h
+            .with_relative_tolerance(rcond)
+            .map_err(|_| crate::error::ConfigError {
+                field: "relative_tolerance",
+                expected: "finite and in [0, 1)",
+                value: rcond,
+            }),
+    }
 }

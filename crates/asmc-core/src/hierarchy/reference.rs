@@ -88,6 +88,20 @@ pub fn pinv(a: &DMatrix<f64>, tol: f64) -> Option<Pinv> {
 
 /// Eqs. (7)–(8) for `tasks` (highest priority first) on `n` joints.
 pub fn solve(tasks: &[Task], n: usize, tol: f64) -> Option<Solution> {
+    solve_with(tasks, n, |_| tol)
+}
+
+/// [`solve`] with a relative tolerance as well, as NumPy's
+/// `pinv(A N, rcond)`: each level drops the singular values of `Aᵢ Nᵢ₋₁`
+/// at or below `max(tol, rcond · σ_max(Aᵢ Nᵢ₋₁))`.
+pub fn solve_relative(tasks: &[Task], n: usize, tol: f64, rcond: f64) -> Option<Solution> {
+    solve_with(tasks, n, |an| {
+        let sigma_max = an.singular_values().iter().copied().fold(0.0, f64::max);
+        tol.max(rcond * sigma_max)
+    })
+}
+
+fn solve_with(tasks: &[Task], n: usize, tol: impl Fn(&DMatrix<f64>) -> f64) -> Option<Solution> {
     let mut qdd = DVector::zeros(n);
     let mut proj = DMatrix::identity(n, n);
     let mut out = Solution {
@@ -101,7 +115,7 @@ pub fn solve(tasks: &[Task], n: usize, tol: f64) -> Option<Solution> {
     let masked: Vec<(DMatrix<f64>, DVector<f64>)> = tasks.iter().map(zero_inactive).collect();
     for (a, b) in &masked {
         let an = a * &proj;
-        let p = pinv(&an, tol)?;
+        let p = pinv(&an, tol(&an))?;
         let step = &p.matrix * (b - a * &qdd); // (7)
         qdd += &step;
         proj = &proj * (DMatrix::identity(n, n) - &p.matrix * &an); // (8)
