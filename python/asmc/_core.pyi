@@ -1,7 +1,7 @@
 """Type stubs of the extension module ``asmc._core`` (hand-written, checked by
 ``python -m mypy.stubtest asmc``)."""
 
-from typing import Any, Literal, final
+from typing import Any, ClassVar, Literal, final
 
 import numpy as np
 import numpy.typing as npt
@@ -527,6 +527,19 @@ class AsmcConfig:
         (``max_weights``, a safety net); the default. Set
         ``reaching_floor = None``, ``gain_modes[0..3].leak = 0`` and
         ``max_weights = [None] * 5`` for the paper's laws (21)–(22) alone."""
+
+    @staticmethod
+    def authors() -> AsmcConfig:
+        """§6.1 as printed in the units of the authors' robot code: the
+        printed weights with level 1's rows of A₁ multiplied by
+        ``level1_scale`` = [2, 15, 15, 4, 4] (z, α, β, x, y), so W̄α = 16
+        acts as 16/15 does in eq. (34)'s units; otherwise ``paper()``."""
+
+    @staticmethod
+    def preset(name: str) -> AsmcConfig:
+        """A preset by name, one of ``AsmcConfig.PRESETS`` (ValueError for
+        another)."""
+    PRESETS: ClassVar[list[str]]
 
     @staticmethod
     def from_dict(d: dict[str, Any]) -> AsmcConfig:

@@ -370,6 +370,7 @@ def _orientation_claim(res: Results) -> tuple[str, str]:
             settle[name] = measures.settling_times(r.traces, steps)
         else:
             tilt[name] = measures.tilt_settling_times(r.traces, steps)
+            assert r.traces.tilt is not None  # tilt_settling_times raised otherwise
             peak[name] = float(np.degrees(np.max(r.traces.tilt, initial=0.0)))
     ours = (
         "settling of Fα, Fβ after each 3° tilt (0.5 s mean within ±0.1 N·m), s: "
