@@ -362,15 +362,18 @@ _STEEP = ("steep-tilt-cac", "steep-tilt-asmc", "steep-fast-tilt-cac", "steep-fas
     ),
 )
 def _orientation_claim(res: Results) -> tuple[str, str]:
-    settle, tilt, peak = {}, {}, {}
+    settle: dict[str, list[float]] = {}
+    tilt: dict[str, list[float]] = {}
+    peak: dict[str, float] = {}
     for name in _TILTS + _STEEP:
         r = res.run(name)
         steps = measures.tilt_steps(json.loads(r.metadata.get("scenario_json", "{}")).get("plate", []))
         if name in _TILTS:
             settle[name] = measures.settling_times(r.traces, steps)
+        elif r.traces.tilt is None:  # a run stopped at its first tick: no scene in its log
+            tilt[name], peak[name] = [], math.nan
         else:
             tilt[name] = measures.tilt_settling_times(r.traces, steps)
-            assert r.traces.tilt is not None  # tilt_settling_times raised otherwise
             peak[name] = float(np.degrees(np.max(r.traces.tilt, initial=0.0)))
     ours = (
         "settling of Fα, Fβ after each 3° tilt (0.5 s mean within ±0.1 N·m), s: "
