@@ -157,8 +157,8 @@ def run(
         true_wrench=(truth := np.zeros((ticks, 6))),
         contact=(contact := np.zeros(ticks, dtype=bool)),
         work=(work := np.zeros((ticks, len(WORK)))),
-        tilt=(tilts := np.zeros(ticks)),
     )
+    normals = np.zeros((ticks, 3))  # the plate's normal at each tick, for `Traces.tilt`
     faulty = FaultySensor(list(parts.faults))
     if ticks:
         truth[0] = first_truth
@@ -211,7 +211,7 @@ def run(
             commands[tick] = command
             contact[tick] = diag.phase == "contact"
             work[tick] = diag.active_work
-            tilts[tick] = tool_tilt(diag.pose, scene.plate_normal())
+            normals[tick] = scene.plate_normal()  # the tilt is computed once, after the run
             done = tick + 1
             k = (tick % CHUNK_TICKS) * steps
             w = loop.advance(command, rows[k : k + steps], sd, sensor, raw)
@@ -231,6 +231,7 @@ def run(
             rec.close()
         scene.close()
     tr = tr.first(done)
+    tr.tilt = tool_tilt(tr.pose, normals[:done])
     result = Result(s, tr, limits, wall, mcap=mcap_path, friction=scene.contact_friction())
     if mcap_path is not None:
         result.metrics_path = mcap_path.with_suffix(".json")
