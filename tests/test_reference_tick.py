@@ -37,6 +37,35 @@ S_45 = np.array(
     ],
     dtype=float,
 )
+#: Rows 4–6 of S as the print's extraction reads, in order: the runs
+#: `1 1 1 −1 1 −1`, `1 1 −1 1 1 −1`, `1 1 1 −1`, `1 1 1 −1` (20 signs for 21
+#: places); row 6 takes seven of the last eight, the leftover −1 ends row 4
+#: (draw 1) or row 5 (draw 2), the other row's last sign +1.
+PRINT_ROWS = {
+    1: [[1, 1, 1, -1, 1, -1, -1], [1, 1, -1, 1, 1, -1, 1], [1, 1, 1, -1, 1, 1, 1]],
+    2: [[1, 1, 1, -1, 1, -1, 1], [1, 1, -1, 1, 1, -1, -1], [1, 1, 1, -1, 1, 1, 1]],
+}
+MASK = (1 << 64) - 1
+
+
+def s_45(draw: int) -> np.ndarray:
+    """S of eq. (45) drawn way `draw` (config key `jacobian_error_signs`):
+    0 asmc's, 1–2 the print's reading, ≥ 3 rows 4–6 from SplitMix64 seeded
+    with `draw` (its top bit: 1 → +1), written here from Steele, Lea & Flood."""
+    s = S_45.copy()
+    if draw in PRINT_ROWS:
+        s[3:] = PRINT_ROWS[draw]
+    elif draw >= 3:
+        state = draw
+        for i in range(3, 6):
+            for j in range(7):
+                state = (state + 0x9E3779B97F4A7C15) & MASK
+                z = state
+                z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & MASK
+                z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & MASK
+                z ^= z >> 31
+                s[i, j] = 1.0 if z >> 63 else -1.0
+    return s
 
 
 def wrap(a):
@@ -120,11 +149,11 @@ class Kin:
         """(L R)⁻¹ x = blkdiag(Rᵀ, Rᵀ M) x."""
         return np.concatenate([self.r.T @ x[:3], self.r.T @ (self.m @ x[3:])])
 
-    def with_jacobian_error(self, je):
+    def with_jacobian_error(self, je, s=S_45):
         """The controllers' view under eq. (45): Jn,e = Jn + je S ∘ |Jn| in
         place of Jn, and J = L R Jn,e (4); J̇n q̇ and the state stay true."""
         out = copy.copy(self)
-        out.jn = self.jn + je * S_45[:, : self.jn.shape[1]] * np.abs(self.jn)  # 6 joints: S's first 6 columns
+        out.jn = self.jn + je * s[:, : self.jn.shape[1]] * np.abs(self.jn)  # 6 joints: S's first 6 columns
         blk = np.zeros((6, 6))
         blk[:3, :3] = blk[3:, 3:] = self.r
         lmap = np.eye(6)
@@ -389,6 +418,40 @@ def test_a_jacobian_error_changes_the_jacobians_the_controller_uses(world, contr
         assert_close(rust, reference(d).step(kin.with_jacobian_error(0.15), q, qd, f, p_ref), f"{controller} state {i}")
         unaware = reference(d).step(kin, q, qd, f, p_ref)
         assert np.linalg.norm(rust - unaware) > 1e-3 * max(1.0, np.linalg.norm(unaware)), f"state {i}: je ignored"
+
+
+@pytest.mark.parametrize("draw", [1, 2, 5, 1000])
+@pytest.mark.parametrize("controller", ["asmc", "admittance"])
+def test_the_jacobian_error_takes_s_drawn_other_ways(world, controller, draw):
+    """§7.4, S's illegible rows 4–6 (`jacobian_error_signs`): the tick
+    matches the reference built on S read from the print (draws 1, 2) or
+    drawn at random (SplitMix64, written here again), and not on asmc's S."""
+    model, data, site, chain = world
+    rng = np.random.default_rng(29)
+    cfg = config_for(controller, chain)
+    cfg["jacobian_error"] = 0.15
+    cfg["jacobian_error_signs"] = draw
+    d = cfg.to_dict()
+    assert d["jacobian_error_signs"] == draw
+    reference = NumpyAsmc if controller.startswith("asmc") else NumpyAdmittance
+    q0 = np.array(d["posture"]["q0"])
+    s = s_45(draw)
+    assert (s[3:] != S_45[3:]).any()
+    for i in range(20):
+        q, qd, f, p_ref, kin = random_tick(rng, q0, lambda q, qd: Kin(model, data, site, q, qd))
+        ctl = asmc.Asmc(chain, cfg) if controller == "asmc" else asmc.Admittance(chain, cfg)
+        rust, _ = ctl.step(q, qd, f, p_ref)
+        drawn = reference(d).step(kin.with_jacobian_error(0.15, s), q, qd, f, p_ref)
+        assert_close(rust, drawn, f"draw {draw}, state {i}")
+        ours = reference(d).step(kin.with_jacobian_error(0.15), q, qd, f, p_ref)
+        assert np.linalg.norm(rust - ours) > 1e-6 * max(1.0, np.linalg.norm(ours)), f"state {i}: the draw ignored"
+
+
+def test_a_bad_draw_of_s_is_refused_with_the_key_named():
+    cfg = asmc.AsmcConfig.sawyer()
+    for bad in (-1, 2.5, 2**32):
+        with pytest.raises((ValueError, TypeError, OverflowError), match="jacobian_error_signs"):
+            cfg["jacobian_error_signs"] = bad
 
 
 @pytest.mark.parametrize(

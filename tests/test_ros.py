@@ -72,11 +72,22 @@ def test_obstacle_mid_keeps_the_bound_and_a_killed_robot_is_stopped_at_once(tmp_
     stale limit, one tick, and the tick that finds it), and says why."""
     log = tmp_path / "node.mcap"
     robot, node, robot_log, node_log = served(tmp_path, "obstacle-mid", "-p", f"log:={log}")
-    with Observer([topics.COMMANDS, topics.DIAGNOSTIC["status"]]) as seen, robot as r:
+    wrench = topics.DIAGNOSTIC["wrench"]
+    with Observer([topics.COMMANDS, topics.DIAGNOSTIC["status"], wrench]) as seen, robot as r:
         wait_for(robot_log, "serving obstacle-mid", 60, r)
         with node as n:
             wait_for(node_log, "tared: running", 30, n)
-            time.sleep(8.0)
+            # Until the tool has met the obstacle (the lateral force the node
+            # read past Fmax − 5 N) and ridden along it for 2 s: when that
+            # happens depends on how long the approach took, not on a fixed
+            # sleep (8 s after the tare once met it at 14.3 N, on its rise).
+            met, deadline = None, time.monotonic() + 30.0
+            while (met is None or time.monotonic() < met + 2.0) and time.monotonic() < deadline:
+                read_so_far = [np.abs(topics.wrench_array(m)[:2]).max() for _, m in list(seen.got[wrench.name])]
+                if met is None and read_so_far and max(read_so_far) > 15.0:
+                    met = time.monotonic()
+                time.sleep(0.05)
+            assert met is not None, "the tool never met the obstacle within 30 s of the tare"
             r.kill()
             killed = time.monotonic()
             r.wait(5.0)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from asmc.sim import Scenario, claims, measures
-from asmc.sim.metrics import ROWS, Traces
+from asmc.sim.metrics import ROWS, Limits, Traces, metrics, path_oscillation
 from asmc.sim.reproduce import paper_law_scenarios, paper_scenarios, reproduce
 from asmc.sim.sweep import Sweep
 
@@ -54,6 +54,31 @@ def test_a_run_is_stable_without_a_stop_and_with_at_most_twice_the_force_error()
     assert measures.stable({"faults": [], "fz_error_rms": 1.9, "tracking_rms": 0.02}, ref)  # a distorted path is stable
     assert not measures.stable({"faults": [], "fz_error_rms": 2.1, "tracking_rms": 0.001}, ref)
     assert not measures.stable({"faults": ["t = 3 s: stop"], "fz_error_rms": 1.0, "tracking_rms": 0.001}, ref)
+    # Judged on the path as well (Fig. 13): an oscillating path is unstable, a missing measure is not.
+    calm = {"faults": [], "fz_error_rms": 1.0, "tracking_rms": 0.02}
+    assert measures.stable(calm | {"path_oscillation": 0.9 * measures.PATH_BAND}, ref)
+    assert not measures.stable(calm | {"path_oscillation": 1.1 * measures.PATH_BAND}, ref)
+    assert measures.stable(calm | {"path_oscillation": None}, ref)
+    assert measures.stable(calm | {"path_oscillation": float("nan")}, ref)
+
+
+def test_the_path_oscillation_ignores_a_smooth_distortion_and_measures_an_oscillation():
+    """§7.4 on the path: a distortion that varies around the 10 s circle
+    (a wrong Jacobian's, 11 mm as at 15 %) measures about 0; a 4 Hz wobble
+    of 1 mm amplitude on top of it measures its RMS, 0.71 mm (the smoother's
+    gain is within 10 % at 4–20 Hz, metrics.PATH_WINDOW)."""
+    t = np.arange(0.0, 30.0, 0.02)
+    w = 2 * np.pi * t / 10.0
+    distortion = np.stack([0.011 * np.sin(w) + 0.005 * np.cos(2 * w), 0.011 * np.cos(w + 0.3)], axis=1)
+    assert path_oscillation(t, distortion) < 0.01e-3
+    wobble = distortion + np.stack([0.001 * np.sin(2 * np.pi * 4.0 * t), np.zeros_like(t)], axis=1)
+    assert path_oscillation(t, wobble) == pytest.approx(0.001 / np.sqrt(2), rel=0.1)
+    # A run shorter than the window has no measure; the metric carries it.
+    assert path_oscillation(t[:40], distortion[:40]) is None
+    tr = traces(1500)
+    tr.pose[:, :2] = tr.reference[:, :2] - wobble
+    m = metrics(tr, Limits())
+    assert m["path_oscillation"] == pytest.approx(0.001 / np.sqrt(2), rel=0.1)
 
 
 def test_a_gain_mean_between_times():

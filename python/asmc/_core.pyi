@@ -470,6 +470,9 @@ class AsmcConfig:
       backward difference). Default: sawyer() None, paper() None, authors() None.
     - ``jacobian_error`` (—): relative Jacobian error je of eq. (45), for §7.4 (0: none; |je| < 1).
       Default: sawyer() 0.0, paper() 0.0, authors() 0.0.
+    - ``jacobian_error_signs`` (—): which S of eq. (45), its rows 4–6 being illegible in the print:
+      0 asmc's, 1 and 2 the print read two ways, ≥ 3 drawn at random (seed). Default: sawyer() 0,
+      paper() 0, authors() 0.
     - ``reaching_floor`` (—): margin of the reaching floor on active lateral rows (not in the paper;
       None: the paper's law (22) alone), from condition (15). Default: sawyer() 1.5, paper() None,
       authors() None.
@@ -588,6 +591,8 @@ class AdmittanceConfig:
       NumPy's pinv(rcond) (None: off; the authors' scripts: 0.01). Default: paper() None.
     - ``jacobian_error`` (—): relative Jacobian error je of eq. (45), for §7.4 (0: none; |je| < 1).
       Default: paper() 0.0.
+    - ``jacobian_error_signs`` (—): which S of eq. (45), its rows 4–6 being illegible in the print:
+      0 asmc's, 1 and 2 the print read two ways, ≥ 3 drawn at random (seed). Default: paper() 0.
     - ``safety.max_normal_force`` (N): stop beyond this |Fz| (Fault ForceLimit). Default: paper()
       100.0.
     - ``safety.max_lateral_force`` (N): stop beyond this |Fx|, |Fy| (Fault ForceLimit). Default:

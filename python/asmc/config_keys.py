@@ -30,6 +30,11 @@ _SHARED = {
         " the authors' scripts: 0.01)",
     ),
     "jacobian_error": ("—", "relative Jacobian error je of eq. (45), for §7.4 (0: none; |je| < 1)"),
+    "jacobian_error_signs": (
+        "—",
+        "which S of eq. (45), its rows 4–6 being illegible in the print: 0 asmc's, 1 and 2 the print read two ways,"
+        " ≥ 3 drawn at random (seed)",
+    ),
     "safety.max_normal_force": ("N", "stop beyond this |Fz| (Fault ForceLimit)"),
     "safety.max_lateral_force": ("N", "stop beyond this |Fx|, |Fy| (Fault ForceLimit)"),
     "safety.max_torque": ("N·m", "stop beyond this |Fα|, |Fβ|, |Fγ| (Fault ForceLimit)"),
@@ -93,6 +98,7 @@ ASMC = {
     "relative_tolerance": _SHARED["relative_tolerance"],
     "rate_filter_hz": ("Hz", "cut-off of a first-order low-pass on Ḟ (None: the paper's plain backward difference)"),
     "jacobian_error": _SHARED["jacobian_error"],
+    "jacobian_error_signs": _SHARED["jacobian_error_signs"],
     "reaching_floor": (
         "—",
         "margin of the reaching floor on active lateral rows (not in the paper; None: the paper's law (22) alone), from condition (15)",
@@ -122,6 +128,7 @@ ADMITTANCE = {
     "tolerance": _SHARED["tolerance"],
     "relative_tolerance": _SHARED["relative_tolerance"],
     "jacobian_error": _SHARED["jacobian_error"],
+    "jacobian_error_signs": _SHARED["jacobian_error_signs"],
     **{k: v for k, v in _SHARED.items() if k.startswith("safety.")},
     "lateral_limits": ("N", "Fx,max, Fy,max for the reported σ only (runs compare with the ASMC's)"),
 }

@@ -36,7 +36,7 @@ use crate::constraints::{ContactTargets, LEVEL1_ROWS, constraint_values};
 use crate::controller::controller_basics;
 use crate::error::ConfigError;
 use crate::hierarchy::{Hierarchy, RowMask, hierarchy_for};
-use crate::jacobian_error::with_jacobian_error;
+use crate::jacobian_error::{signs, with_jacobian_error_signs};
 use crate::kinematics::{rpy_rate_matrix, rpy_rate_matrix_inverse};
 use crate::posture::Posture;
 use crate::safety::{Fault, Monitor, Safety, check_finite, check_state, check_wrench};
@@ -77,6 +77,11 @@ pub struct AdmittanceConfig<const N: usize> {
     pub relative_tolerance: Option<f64>,
     /// Relative Jacobian error `je` of eq. (45).
     pub jacobian_error: f64,
+    /// Which `S` of eq. (45) the Jacobian error uses, rows 4–6 being
+    /// illegible in the print: 0 asmc's (the presets), 1 and 2 the print
+    /// read two ways, 3 and above drawn at random
+    /// ([`signs`](crate::jacobian_error::signs)).
+    pub jacobian_error_signs: u32,
     /// Safety stops.
     pub safety: Safety,
     /// Only for the reported `σ` (same definitions as the ASMC's, so that
@@ -99,6 +104,7 @@ impl AdmittanceConfig<7> {
             tolerance: s.tolerance,
             relative_tolerance: None,
             jacobian_error: 0.0,
+            jacobian_error_signs: 0,
             safety: s.safety,
             lateral_limits: [s.targets.fx_max, s.targets.fy_max],
         }
@@ -121,6 +127,7 @@ impl<const N: usize> AdmittanceConfig<N> {
             tolerance: self.tolerance,
             relative_tolerance: self.relative_tolerance,
             jacobian_error: self.jacobian_error,
+            jacobian_error_signs: self.jacobian_error_signs,
             safety: self.safety,
             lateral_limits: self.lateral_limits,
         }
@@ -255,7 +262,11 @@ impl<const N: usize> Admittance<N> {
         let jn = if c.jacobian_error == 0.0 {
             k.jacobian_tool
         } else {
-            with_jacobian_error(&k.jacobian_tool, c.jacobian_error)
+            with_jacobian_error_signs(
+                &k.jacobian_tool,
+                c.jacobian_error,
+                &signs(c.jacobian_error_signs),
+            )
         };
 
         let (prev_p, prev_pd) = self

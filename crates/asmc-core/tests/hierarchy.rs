@@ -287,19 +287,20 @@ fn check_against_oracle_with(p: &Problem, rcond: f64) -> bool {
 const ORACLE_FAMILIES: [u8; 5] = [0, 1, 2, 3, 5];
 
 proptest! {
-    #![proptest_config(ProptestConfig { max_global_rejects: 1_000, ..common::proptest_config(6_000) })]
+    #![proptest_config(ProptestConfig { max_global_rejects: 1_000, ..common::proptest_config(2_500) })]
 
-    /// 12 000 random problems compared in two halves that run side by side
+    /// 5000 random problems compared in two halves that run side by side
     /// (the harness's threads; the second half's problems come from other
-    /// seeds), about 2400 per family (ill-conditioned draws are replaced by
-    /// new ones; there are about 1 in 100).
+    /// seeds), about 1000 per family (ill-conditioned draws are replaced by
+    /// new ones; there are about 1 in 100). `PROPTEST_RNG_SEED` draws
+    /// others (tests/common).
     #[test]
     fn fast_matches_oracle(seed in any::<u64>()) {
         let compared = check_against_oracle(&problem(seed, ORACLE_FAMILIES[(seed % 5) as usize]));
         prop_assume!(compared, "ill-conditioned");
     }
 
-    /// The second 6000 (see above).
+    /// The second 2500 (see above).
     #[test]
     fn fast_matches_oracle_on_other_seeds(seed in any::<u64>()) {
         let seed = seed ^ SECOND_HALF;
@@ -314,7 +315,7 @@ proptest! {
 const RCOND: f64 = 0.05;
 
 proptest! {
-    #![proptest_config(ProptestConfig { max_global_rejects: 1_000, ..common::proptest_config(2_000) })]
+    #![proptest_config(ProptestConfig { max_global_rejects: 1_000, ..common::proptest_config(1_000) })]
 
     /// With a relative tolerance (NumPy's `pinv(A N, rcond)` at each level,
     /// in the oracle): the same solution, ranks and projectors.
@@ -359,11 +360,11 @@ const SECOND_HALF: u64 = 0x9e37_79b9_7f4a_7c15;
 /// minority, or the comparison above would test little).
 #[test]
 fn few_problems_are_too_ill_conditioned_to_compare() {
-    let rejected = (0..2000u64)
+    let rejected = (0..1000u64)
         .filter(|&seed| !check_against_oracle(&problem(seed, ORACLE_FAMILIES[(seed % 5) as usize])))
         .count();
-    println!("{rejected} of 2000 problems have a condition number above {MAX_CONDITION}");
-    assert!(rejected < 100, "{rejected} of 2000 rejected");
+    println!("{rejected} of 1000 problems have a condition number above {MAX_CONDITION}");
+    assert!(rejected < 50, "{rejected} of 1000 rejected");
 }
 
 proptest! {

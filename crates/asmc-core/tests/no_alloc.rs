@@ -118,13 +118,21 @@ fn the_wrench_pipeline_does_not_allocate() {
 
 #[test]
 fn the_drivers_tick_does_not_allocate() {
-    use asmc_core::asmc::{Asmc, Config};
+    the_drivers_tick_does_not_allocate_with(asmc_core::asmc::Config::sawyer());
+    // §7.4's Jacobian error with S drawn at random (rows 4–6 each tick).
+    let mut config = asmc_core::asmc::Config::sawyer();
+    config.jacobian_error = 0.05;
+    config.jacobian_error_signs = 5;
+    the_drivers_tick_does_not_allocate_with(config);
+}
+
+fn the_drivers_tick_does_not_allocate_with(config: asmc_core::asmc::Config<7>) {
+    use asmc_core::asmc::Asmc;
     use asmc_core::command::CommandLimits;
     use asmc_core::driver::{Driver, DriverConfig, Reading, Status, WrenchReading};
     use asmc_core::wrench::{PipelineConfig, ToolLoad};
     use nalgebra::{Vector3, Vector6};
     let chain = common::sawyer();
-    let config = Config::sawyer();
     let pipeline = PipelineConfig {
         cutoff_hz: Some(10.0),
         load: ToolLoad {

@@ -210,7 +210,13 @@ impl AsmcConfig {
     }
 }
 
+/// `x` as a JSON number: a whole number as an integer, so that integer
+/// keys (`approach.lost_ticks`, `jacobian_error_signs`) take it (serde
+/// reads an integer into an `f64` field too, not a float into a `u32`).
 fn number(x: f64) -> Value {
+    if x.fract() == 0.0 && x.abs() < 9.0e15 {
+        return Value::Number((x as i64).into());
+    }
     serde_json::Number::from_f64(x).map_or(Value::Null, Value::Number)
 }
 

@@ -246,3 +246,38 @@ fn every_preset_of_the_core_is_one_of_the_abi_and_a_wrong_name_lists_them() {
         "{message}"
     );
 }
+
+#[test]
+fn integer_keys_take_a_whole_number_and_refuse_a_fraction() {
+    // Until 0.4.0 every number went in as a float, which serde refuses for
+    // an integer field: `approach.lost_ticks` could not be set from C.
+    for kind in [AsmcControllerKind::Asmc, AsmcControllerKind::Admittance] {
+        let mut config = ptr::null_mut();
+        unsafe {
+            ok(asmc_config_new(kind, c("paper").as_ptr(), 7, &mut config));
+            let mut keys = vec![("jacobian_error_signs", 5.0), ("jacobian_error", 0.25)];
+            if kind == AsmcControllerKind::Asmc {
+                keys.push(("approach.lost_ticks", 12.0));
+            }
+            for (key, value) in keys {
+                ok(asmc_config_set(config, c(key).as_ptr(), &value, 1));
+                let (mut got, mut len) = (0.0, 0);
+                ok(asmc_config_get(
+                    config,
+                    c(key).as_ptr(),
+                    &mut got,
+                    1,
+                    &mut len,
+                ));
+                assert_eq!((len, got), (1, value), "{key}");
+            }
+            let status = asmc_config_set(config, c("jacobian_error_signs").as_ptr(), &2.5, 1);
+            assert_eq!(status, AsmcStatus::BadValue);
+            let message = CStr::from_ptr(asmc_last_error())
+                .to_string_lossy()
+                .into_owned();
+            assert!(message.starts_with("jacobian_error_signs: "), "{message}");
+            asmc_config_free(config);
+        }
+    }
+}

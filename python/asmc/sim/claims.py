@@ -424,7 +424,9 @@ def _jacobian_claim(res: Results) -> tuple[str, str]:
 
     def one(m: Mapping[str, Any], e: int) -> str:
         stop = " (stopped)" if m.get("faults") else ""
-        return f"{e} %: Fz RMS {m['fz_error_rms']:.2f} N, tracking {1e3 * m['tracking_rms']:.1f} mm{stop}"
+        wobble = m.get("path_oscillation")
+        path = "" if wobble is None else f", path oscillation {1e3 * wobble:.2f} mm"
+        return f"{e} %: Fz RMS {m['fz_error_rms']:.2f} N, tracking {1e3 * m['tracking_rms']:.1f} mm{path}{stop}"
 
     runs_text = "; ".join(
         f"{c.upper()} " + ", ".join(one(res.m(f"jacobian-error-{c}-{e}"), e) for e in es) for c, es in _ERRORS

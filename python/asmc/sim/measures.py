@@ -10,7 +10,9 @@ the results page (docs/results.md); the claims themselves are
 - :func:`settling_times` (§7.3): how long the torques Fα, Fβ take to settle
   after each tilt of the plate; :func:`tilt_settling_times` the same for
   the tool's tilt against the plate (the paper's own measure, by eye);
-- :func:`stable` (§7.4): whether a run counts as stable.
+- :func:`stable` (§7.4): whether a run counts as stable, by the force and
+  by the path (:data:`PATH_BAND` on the metric ``path_oscillation``,
+  :func:`asmc.sim.metrics.path_oscillation`).
 """
 
 from __future__ import annotations
@@ -33,6 +35,15 @@ SETTLE_WINDOW = 0.5
 #: tilt, about the tilt that loads the pad with a 0.1 N·m torque — 27
 #: N·m/rad × 0.017 rad ≈ 0.47 N·m — a little more).
 TILT_BAND = np.radians(1.0)
+#: §7.4 judged on the path as the paper judged it, by eye on its top views
+#: (Fig. 13): a path counts as oscillating once its oscillation about its
+#: own smooth course (the metric ``path_oscillation``) exceeds this, m.
+#: 0.5 mm RMS is a 1.4 mm wide band for a sinusoid: about 0.4 mm on a
+#: page where a top view spans the 160 mm circle in 5 cm, wider than its
+#: path's line — the least we take a reader of Fig. 13 to see as a wavy,
+#: unstable path. A judgment, not a measured figure; every table prints
+#: the number beside it.
+PATH_BAND = 0.5e-3
 
 
 def pitch_rms(tr: Traces, settle: float = 1.0) -> float:
@@ -141,11 +152,23 @@ def _settling(
 
 
 def stable(metrics: Mapping[str, Any], reference: Mapping[str, Any]) -> bool:
-    """§7.4: a run is stable when it ends without a safety stop and its
-    force error RMS is within twice that of the same controller without
-    Jacobian error (`reference`). The tracking error is not part of it: a
+    """§7.4: a run is stable when it ends without a safety stop, its force
+    error RMS is within twice that of the same controller without Jacobian
+    error (`reference`), and its path does not oscillate
+    (:func:`stable_path`). The tracking error itself is not part of it: a
     wrong Jacobian distorts the path in proportion to the error (a static
     error, reported beside), it does not make the loop oscillate."""
     if metrics.get("faults"):
         return False
-    return bool(metrics["fz_error_rms"] <= 2.0 * reference["fz_error_rms"])
+    return bool(metrics["fz_error_rms"] <= 2.0 * reference["fz_error_rms"]) and stable_path(metrics)
+
+
+def stable_path(metrics: Mapping[str, Any]) -> bool:
+    """§7.4 as the paper judged it, on the path (Fig. 13): the tool's
+    top-view path oscillates by at most :data:`PATH_BAND` about its own
+    smooth course (a run too short to measure it, ``None`` or NaN in a
+    sweep's table, counts as stable)."""
+    oscillation = metrics.get("path_oscillation")
+    if oscillation is None or np.isnan(oscillation):
+        return True
+    return bool(oscillation <= PATH_BAND)

@@ -15,6 +15,14 @@ from asmc.sim.controllers import sliding_mode
 ROWS = ("z", "alpha", "beta", "x", "y")
 #: The safety monitor's contact work sums: along tool x, y, about tool x, y.
 WORK = ("x", "y", "alpha", "beta")
+#: §7.4 judged on the path (Fig. 13's top views): the window, s, of the
+#: local quadratic fit that :func:`path_oscillation` measures the path
+#: about. A tenth of the circle's 10 s period: the fit follows a distortion
+#: that varies around the circle (what a wrong Jacobian does) to within
+#: 0.1 % and leaves an oscillation of the loop in the residual: within
+#: ±21 % of its RMS from 1.5 Hz up (0.79 at 1.5 Hz, 1.21 at 2 Hz, 0.89–1.07
+#: from 3 Hz), a quarter of it at 1 Hz, 2 % at 0.5 Hz.
+PATH_WINDOW = 1.0
 
 
 @dataclass
@@ -122,6 +130,7 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
             "fy_max": limits.fy_max,
             "tracking_rms": float(np.sqrt(np.mean(xy**2))),
             "tracking_peak": float(xy.max()),
+            "path_oscillation": path_oscillation(tr.t[keep], tr.reference[keep, :2] - tr.pose[keep, :2]),
             "final_weights": dict(zip(ROWS, tr.weights[-1].tolist(), strict=True)),
             "final_gains": dict(zip(ROWS, tr.gains[-1].tolist(), strict=True)),
             # The weights' mean over the second half: where an adaptive gain
@@ -140,6 +149,29 @@ def metrics(tr: Traces, limits: Limits) -> dict[str, Any]:
         | _truth(tr, keep, limits)
         | _work(tr)
     )
+
+
+def path_oscillation(t: np.ndarray, error: np.ndarray, window: float = PATH_WINDOW) -> float | None:
+    """How much the tool's top-view path oscillates, m: the RMS of the
+    tracking error (`error`, ticks × 2, reference less pose in x and y)
+    about its own local quadratic fit over `window` s (a Savitzky–Golay
+    smoother). A static distortion of the path — a wrong Jacobian's, or a
+    lag — is followed by the fit and gives about 0; a loop that oscillates
+    leaves its oscillation in the residual. This is §7.4's stability as the
+    paper judged it, by eye on the top views (Fig. 13), made a number.
+    ``None`` for a run shorter than the window."""
+    if len(t) < 2:
+        return None
+    m = round(window / float(t[1] - t[0])) // 2
+    if len(t) < 2 * m + 1 or m < 2:
+        return None
+    k = np.arange(-m, m + 1, dtype=float)
+    # The quadratic Savitzky–Golay smoother's weights (centre value of the
+    # least-squares parabola through 2m + 1 samples).
+    kernel = (3.0 * (3 * m * m + 3 * m - 1) - 15.0 * k**2) / ((2 * m - 1) * (2 * m + 1) * (2 * m + 3))
+    fit = np.stack([np.convolve(col, kernel, mode="valid") for col in error.T], axis=1)
+    residual = error[m : len(error) - m] - fit
+    return float(np.sqrt(np.mean(np.sum(residual**2, axis=1))))
 
 
 def _trend(weights: np.ndarray) -> np.ndarray:

@@ -79,7 +79,9 @@ def write_page(res: Results, docs: Path, quick: bool = False) -> Path:
         "the path width is the 5–95 % range of the tool's distance from the circle's centre while an inequality "
         "row is active; a torque has settled once its 0.5 s moving mean stays within ±0.1 N·m until the next "
         "keyframe (at most 10 s); a run is stable (§7.4) when it ends without a safety stop and its force error RMS "
-        "is within 2× that of the same controller at 0 % error (the path's distortion is reported beside it). "
+        "is within 2× that of the same controller at 0 % error, and its path oscillates by at most 0.5 mm RMS "
+        "about its own smooth course (`path_oscillation`, a 1 s local quadratic fit: the paper judged stability "
+        "on Fig. 13's top views; the path's static distortion is reported beside it). "
         "In our scene case A "
         "loads the tool's y row and case B its x row (the tool's frame is turned 90° from the paper's).",
         "",

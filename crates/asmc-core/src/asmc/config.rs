@@ -132,6 +132,11 @@ pub struct Config<const N: usize> {
     pub rate_filter_hz: Option<f64>,
     /// Relative Jacobian error `je` of eq. (45) (0: none), for §7.4.
     pub jacobian_error: f64,
+    /// Which `S` of eq. (45) the Jacobian error uses, rows 4–6 being
+    /// illegible in the print: 0 asmc's (the presets), 1 and 2 the print
+    /// read two ways, 3 and above drawn at random
+    /// ([`signs`](crate::jacobian_error::signs)).
+    pub jacobian_error_signs: u32,
     /// A floor on the weight of an active lateral-force row from the
     /// reaching condition (15), not in the paper (`None` in
     /// [`Config::paper`], 1.5 in [`Config::sawyer`]): while the row is active it yields at least at
@@ -225,6 +230,7 @@ impl Config<7> {
             relative_tolerance: None,
             rate_filter_hz: None,
             jacobian_error: 0.0,
+            jacobian_error_signs: 0,
             reaching_floor: None,
             reaching_stiffness: 2000.0,
             reaching_time: 0.1,
@@ -378,6 +384,7 @@ impl<const N: usize> Config<N> {
             relative_tolerance: self.relative_tolerance,
             rate_filter_hz: self.rate_filter_hz,
             jacobian_error: self.jacobian_error,
+            jacobian_error_signs: self.jacobian_error_signs,
             reaching_floor: self.reaching_floor,
             reaching_stiffness: self.reaching_stiffness,
             reaching_time: self.reaching_time,

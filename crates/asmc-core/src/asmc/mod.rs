@@ -44,7 +44,7 @@ use crate::constraints::{ConstraintValues, LEVEL1_ROWS, constraint_values, level
 use crate::controller::controller_basics;
 use crate::gains::{AdaptiveWeight, ConstraintKind, GainMode, reaching_floor, sign};
 use crate::hierarchy::{Hierarchy, RowMask, hierarchy_for};
-use crate::jacobian_error::with_jacobian_error;
+use crate::jacobian_error::{signs, with_jacobian_error_signs};
 use crate::safety::{Monitor, check_finite, check_state, check_wrench};
 use crate::tick::{ForceTargets, wrap_pose_difference};
 use crate::{Chain, Controller, Kinematics, Pose};
@@ -188,7 +188,11 @@ impl<const N: usize> Asmc<N> {
             k.analytic_jacobian_into(&mut self.jacobian)?;
             (&k.jacobian_tool, &self.jacobian)
         } else {
-            jn_with_error = with_jacobian_error(&k.jacobian_tool, c.jacobian_error);
+            jn_with_error = with_jacobian_error_signs(
+                &k.jacobian_tool,
+                c.jacobian_error,
+                &signs(c.jacobian_error_signs),
+            );
             let jn = &jn_with_error;
             let r = k.pose.rotation.matrix();
             let mut jb = SMatrix::<f64, 6, N>::zeros();
