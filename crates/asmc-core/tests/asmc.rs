@@ -231,29 +231,16 @@ fn a_singular_level_1_is_a_fault() {
       <limit lower="-3" upper="3" effort="1" velocity="1"/></joint></robot>"#;
     let chain = Chain::<1>::from_urdf_str(urdf, "base", "tool").unwrap();
     let s = in_contact();
-    let config = Config::<1> {
-        ts: s.ts,
-        targets: s.targets,
-        u_plus: s.u_plus,
-        weights: s.weights,
-        level1_scale: s.level1_scale,
-        gain_modes: s.gain_modes,
-        max_weights: s.max_weights,
-        tracking: s.tracking,
-        posture: asmc_core::asmc::Posture {
-            kv: 0.5,
-            kp: 1.0,
-            q0: SVector::zeros(),
-        },
-        tolerance: s.tolerance,
+    let config = Config {
         relative_tolerance: None,
         rate_filter_hz: None,
         jacobian_error: 0.0,
         reaching_floor: None,
-        reaching_stiffness: s.reaching_stiffness,
-        reaching_time: s.reaching_time,
-        approach: s.approach,
-        safety: s.safety,
+        ..s.with_posture(asmc_core::asmc::Posture::<1> {
+            kv: 0.5,
+            kp: 1.0,
+            q0: SVector::zeros(),
+        })
     };
     let mut ctl = Asmc::new(chain, config).unwrap();
     let input = Input::new(
