@@ -43,29 +43,16 @@ fn urdf(n: usize) -> String {
 fn config<const N: usize>(q0: SVector<f64, N>) -> Config<N> {
     let c = Config::sawyer();
     Config {
-        ts: c.ts,
-        targets: c.targets,
-        u_plus: c.u_plus,
-        weights: c.weights,
-        gain_modes: c.gain_modes,
-        max_weights: c.max_weights,
-        tracking: c.tracking,
-        posture: Posture {
-            kv: c.posture.kv,
-            kp: c.posture.kp,
-            q0,
-        },
-        tolerance: c.tolerance,
-        rate_filter_hz: c.rate_filter_hz,
-        jacobian_error: c.jacobian_error,
-        reaching_floor: c.reaching_floor,
-        reaching_stiffness: c.reaching_stiffness,
-        reaching_time: c.reaching_time,
         approach: asmc_core::asmc::Approach {
             enabled: false,
             ..c.approach
         },
         safety: bench_safety(),
+        ..c.with_posture(Posture {
+            kv: c.posture.kv,
+            kp: c.posture.kp,
+            q0,
+        })
     }
 }
 
