@@ -43,9 +43,13 @@ DISAGREEMENTS = [
     "damping lets it turn on this contact; at 15°/s the ASMC's bang-bang orientation rows cannot keep up with "
     "weights of 1 (they can with 3). The map over the tilt's speed and the weights is in tilts.md.",
     "- **§7.4, the CAC's instability at 5 % Jacobian error**: not reproduced up to 50 %, with the ideal loop or "
-    "the Sawyer's, at any servo speed tried. A wrong Jacobian here only distorts the path (in proportion to the "
-    "error, for both controllers). Whatever made the paper's CAC unstable — the real arm's joint dynamics, "
-    "its velocity controller, the sensor's mounting — is not in this model.",
+    "the Sawyer's, at any servo speed tried, judged by the force or, as the paper judged it, by the path "
+    "(`path_oscillation`). A wrong Jacobian here only distorts the path (in proportion to the error, for both "
+    "controllers), and the result does not hang on S's illegible rows 4–6 (9 readings, `jacobian_error_signs`). "
+    "A CAC tuned to its edge, as §7.1 says the paper's was, is pushed further by a few per cent of error — its "
+    "force error grows and its path starts to oscillate — but never flips from stable at 4 % to unstable at 5 % "
+    "while it holds the force at 0 % (cac-edge.md). Whatever made the paper's CAC unstable — the real arm's "
+    "joint dynamics, its velocity controller, the sensor's mounting, a stiffer contact — is not in this model.",
     "",
 ]
 
