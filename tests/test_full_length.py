@@ -38,6 +38,9 @@ from asmc.sim.results import Results
 import doc_numbers
 from obstacles import obstacle_scenarios
 
+#: The slow tier: `scripts/test --all` (the README's test command, CI) runs it.
+pytestmark = pytest.mark.full_length
+
 #: The reading may pass Fmax by this much (N); measured 0.4.0: +0.25 N
 #: (`obstacle-mid` for 2400 s, at 2394.7 s).
 READING_BAND = 0.5

@@ -289,6 +289,7 @@ def _mirror_run(w: float) -> float:
     return float(tr.weights[tr.t >= 1200.0, 4].mean())
 
 
+@pytest.mark.full_length  # nine runs of 2400 s: the slow tier (scripts/test --all)
 def test_from_three_initial_gains_the_adaptive_gain_converges_to_one_value():
     """The mirror of §6.3 with the paper's μ = 0.02: from W̄in = 0.069, 0.165
     and 0.225 the inequality gain meets at one value within 5 % (the paper's
