@@ -339,6 +339,41 @@ fn config_errors_name_the_field() {
 }
 
 #[test]
+fn an_adaptation_faster_than_one_a_tick_is_refused() {
+    use asmc_core::gains::GainMode;
+    // Found by fuzzing (corpus `found-huge-leak`): μ = λ = 1e300 on the x
+    // row was accepted, and two ticks later W̄x was ∞ on an accepted tick.
+    let ts = Config::sawyer().ts;
+    for (mu, leak, field) in [
+        (1e300, 0.0, "gain_modes.mu"),
+        (1.01 / ts, 0.0, "gain_modes.mu"),
+        (0.02, 1e300, "gain_modes.leak"),
+        (0.02, 1.01 / ts, "gain_modes.leak"),
+    ] {
+        let mut c = Config::sawyer();
+        c.gain_modes[3] = GainMode::Adaptive {
+            mu,
+            window: 5,
+            leak,
+        };
+        assert_eq!(
+            c.validate().unwrap_err().field,
+            field,
+            "mu {mu}, leak {leak}"
+        );
+    }
+    // At the bound itself: accepted (a weight moves by 1 a tick, the leak
+    // takes the whole distance to W̄(0)).
+    let mut c = Config::sawyer();
+    c.gain_modes[3] = GainMode::Adaptive {
+        mu: 1.0 / ts,
+        window: 1,
+        leak: 1.0 / ts,
+    };
+    assert!(c.validate().is_ok());
+}
+
+#[test]
 fn the_first_tick_sees_no_spurious_reference_acceleration() {
     let config = in_contact();
     let q0 = config.posture.q0;

@@ -432,6 +432,26 @@ impl<const N: usize> Config<N> {
                     value: v,
                 },
             })?;
+            if let GainMode::Adaptive { mu, leak, .. } = self.gain_modes[i] {
+                // Per tick, (21) moves a weight by Ts μ and the leak takes
+                // Ts λ of its distance to W̄(0): beyond 1 a tick the leak
+                // overshoots W̄(0) (and diverges past 2), and a weight grown
+                // by more than 1 a tick overflows to ∞ within a run (found
+                // by fuzzing: μ = λ = 1e300 gave an infinite W̄x on an
+                // accepted tick).
+                check(
+                    self.ts * mu <= 1.0,
+                    "gain_modes.mu",
+                    "<= 1 / ts (a weight moves by at most 1 a tick)",
+                    mu,
+                )?;
+                check(
+                    self.ts * leak <= 1.0,
+                    "gain_modes.leak",
+                    "<= 1 / ts (the leak takes at most the whole distance to the initial weight a tick)",
+                    leak,
+                )?;
+            }
         }
         for &c in &self.level1_scale {
             positive("level1_scale", c)?;
