@@ -227,11 +227,16 @@ def test_the_verdicts_directions_in_numbers(results):
 
 def test_the_jacobian_error_claim_is_not_reproduced(results):
     """§7.4, "not reproduced": the CAC at 5 % Jacobian error is stable
-    (no stop, force error within 2× its own at 0 %), and so is the ASMC at
-    15 %. A change that makes the CAC unstable at 5 % fails here."""
+    (no stop, force error within 2× its own at 0 %, the path not
+    oscillating: as Fig. 13 judged it), and so is the ASMC at 15 %. A
+    change that makes the CAC unstable at 5 % fails here."""
     m = results.m
     assert measures.stable(m("jacobian-error-cac-5"), m("jacobian-error-cac-0"))
     assert measures.stable(m("jacobian-error-asmc-15"), m("jacobian-error-asmc-0"))
+    # Judged on the path alone, with a wide margin (measured 0.4.0: about
+    # 0.01 mm for both against the 0.5 mm band).
+    for name in ("jacobian-error-cac-5", "jacobian-error-asmc-15"):
+        assert m(name)["path_oscillation"] < 0.2 * measures.PATH_BAND, (name, m(name)["path_oscillation"])
     # The tracking error grows with the Jacobian error for both (the page's
     # "distorts the path").
     assert m("jacobian-error-cac-5")["tracking_rms"] > 3 * m("jacobian-error-cac-0")["tracking_rms"]
