@@ -80,7 +80,7 @@ pub struct AdmittanceConfig<const N: usize> {
     /// Which `S` of eq. (45) the Jacobian error uses, rows 4–6 being
     /// illegible in the print: 0 asmc's (the presets), 1 and 2 the print
     /// read two ways, 3 and above drawn at random
-    /// ([`signs`](crate::jacobian_error::signs)).
+    /// ([`signs`]).
     pub jacobian_error_signs: u32,
     /// Safety stops.
     pub safety: Safety,
