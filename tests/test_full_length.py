@@ -158,7 +158,9 @@ def test_every_obstacle_scenario_keeps_the_bound_at_full_length(runs, name):
     fmax = min(m["fx_max"], m["fy_max"])
     assert m["faults"] == [] and m["duration"] == pytest.approx(Scenario.load(name).duration), m["faults"]
     assert m["active_phases"]["x"] + m["active_phases"]["y"] >= 1, "no inequality row switched on"
-    assert m["max_abs_lateral"] > fmax - 2.0, "the obstacle never pushed: the test tests nothing"
+    # The obstacle pushed the tool to the bound (the least of them:
+    # obstacle-three-quarters, 18.6 N with MuJoCo 3.14–4.0, 17.9 N with 4.1–4.2).
+    assert m["max_abs_lateral"] > fmax - 2.5, "the obstacle never pushed: the test tests nothing"
     assert m["max_abs_lateral"] <= fmax + READING_BAND, m["max_abs_lateral"]
     assert m["true_max_abs_lateral"] <= fmax + TRUE_BAND, m["true_max_abs_lateral"]
 
@@ -323,12 +325,16 @@ def test_the_papers_law_breaks_the_bound_on_every_arm_as_the_docs_say(runs):
 def test_law_21_as_printed_drifts_the_normal_gain(runs):
     """docs/lateral-force-bound.md, "Found on the way": over 2400 s with the
     Sawyer's loop law (21) as printed (no leak, no cap) drifts W̄z up (0.33 →
-    2.38, Fz error 3.21 N RMS measured 0.4.0). (The cap that held it at 1.0
-    before the leak, 2.54 N RMS, is no longer run here: the leak keeps every
-    shipped run below it.)"""
+    2.1–2.4). The sliding-mode chatter is chaotic, so the force error moves
+    with every change of float rounding: 3.21 N RMS measured 0.4.0, and on
+    one host 2.99 N with MuJoCo 3.14–3.17, 3.08 N with 4.0, 2.88 N with
+    4.1–4.2; asserted within that spread, above the 1.96 N the leak gives
+    (`test_the_leak_settles_...` below). (The cap that held it at 1.0 before the
+    leak, 2.54 N RMS, is no longer run here: the leak keeps every shipped run
+    below it.)"""
     uncapped = runs[("initial-gain-0.069", "uncapped-paper")][0]
     assert uncapped["final_weights"]["z"] > 2.0 and uncapped["weights_trend"]["z"] > SETTLED
-    assert uncapped["fz_error_rms"] == pytest.approx(3.21, rel=0.05)
+    assert 2.7 <= uncapped["fz_error_rms"] <= 3.4, uncapped["fz_error_rms"]
     assert uncapped["faults"] == []
 
 

@@ -8,6 +8,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
+import mujoco
+
 from asmc.sim.claims import evaluate
 from asmc.sim.claims import figures as claim_figures
 from asmc.sim.figures import save
@@ -67,7 +69,9 @@ def write_page(res: Results, docs: Path, quick: bool = False) -> Path:
         "out. Each claim of the paper's §6–7 beside our number, for the paper's laws (21)–(22) as printed and, where "
         "it differs, for the library as shipped (the `sawyer` preset, whose reaching floor keeps the lateral force "
         "bound, [lateral-force-bound.md](lateral-force-bound.md), and whose leak settles the equality rows' gains, "
-        "[gain-drift.md](gain-drift.md)).",
+        "[gain-drift.md](gain-drift.md)). Measured with MuJoCo "
+        f"{mujoco.__version__}: the sliding-mode chatter is chaotic, so another version moves the numbers within "
+        "their spread (tests/test_full_length.py says by how much where it matters).",
         "",
     ]
     if quick:
