@@ -38,6 +38,14 @@ pub const LEVEL1_ROWS: usize = 5;
 /// rows, in row order.
 pub const LEVEL1_WRENCH_AXES: [usize; LEVEL1_ROWS] = [2, 3, 4, 0, 1];
 
+/// The largest rate constant `K` of `φ = σ + K σ̇`, s: 100 times the
+/// longest control period ([`MAX_PERIOD`](crate::tick::MAX_PERIOD)), far
+/// beyond any contact task (the paper's is 0.15 s). It keeps `K σ̇` finite
+/// for every reading the safety limits let through, even at the shortest
+/// period (found by fuzzing: `K = 1.4e306` turned a finite `σ̇z` into
+/// `φz = −∞` on an accepted tick).
+pub const MAX_RATE_CONSTANT: f64 = 100.0 * crate::tick::MAX_PERIOD;
+
 /// The parameters of the level-1 constraints.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(
@@ -52,7 +60,7 @@ pub struct ContactTargets {
     pub fx_max: f64,
     /// `Fy,max`, N (> 0).
     pub fy_max: f64,
-    /// `K` of `φ = σ + K σ̇` for each row, s (≥ 0).
+    /// `K` of `φ = σ + K σ̇` for each row, s, in [0, [`MAX_RATE_CONSTANT`]].
     pub k: [f64; LEVEL1_ROWS],
 }
 

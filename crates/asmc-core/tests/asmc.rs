@@ -374,6 +374,35 @@ fn an_adaptation_faster_than_one_a_tick_is_refused() {
 }
 
 #[test]
+fn a_rate_constant_past_its_bound_is_refused_and_at_it_phi_stays_finite() {
+    use asmc_core::constraints::MAX_RATE_CONSTANT;
+    // Found by fuzzing (corpus `found-huge-rate-constant`): K = 1.4e306 on
+    // the z row was accepted, and φz = K σ̇z was −∞ on an accepted tick.
+    for k in [1.4e306, 1.01 * MAX_RATE_CONSTANT, -0.1, f64::INFINITY] {
+        let mut c = Config::sawyer();
+        c.targets.k[0] = k;
+        assert_eq!(c.validate().unwrap_err().field, "targets.k", "K {k}");
+    }
+    // At the bound, the shortest period and the largest force step a normal
+    // force limit of 1e300 N lets through: φ stays finite.
+    let mut c = in_contact();
+    c.ts = asmc_core::tick::MIN_PERIOD;
+    c.targets.k = [MAX_RATE_CONSTANT; 5];
+    c.safety.max_normal_force = 1e300;
+    let q0 = c.posture.q0;
+    let pose = kin(&q0, &Q::zeros()).pose_vector();
+    let mut ctl = controller(c);
+    for (i, fz) in [-1.0, -0.9e300, -1.0, -0.9e300].into_iter().enumerate() {
+        let w = Vector6::new(0.0, 0.0, fz, 0.0, 0.0, 0.0);
+        let out = ctl.step(&Input::new(q0, Q::zeros(), w, pose)).unwrap();
+        let phi = out.diagnostics.phi;
+        assert!(phi.iter().all(|x| x.is_finite()), "Fz {fz}: φ {phi:?}");
+        // From the second tick the step's σ̇z (±9e303 N/s) is in φz.
+        assert!(i == 0 || phi[0].abs() > 1e305, "tick {i}: φ {phi:?}");
+    }
+}
+
+#[test]
 fn the_first_tick_sees_no_spurious_reference_acceleration() {
     let config = in_contact();
     let q0 = config.posture.q0;

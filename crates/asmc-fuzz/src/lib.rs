@@ -156,7 +156,13 @@ fn edit_asmc(c: &mut Config<7>, u: &mut Unstructured<'_>) {
         29 => c.safety.frozen_ticks = u32::from(field % 4),
         30 => c.safety.max_active_work = Some(value(u, 1.0, 2.0)),
         31 if field & 64 == 0 => c.tracking.normal_rows = NormalRows::Masked,
-        _ => c.safety.joint_limit_margin = Some(value(u, 0.01, 0.1)),
+        // Issue 32's keys (added later: one more byte chooses among them).
+        _ => match u.arbitrary::<u8>().unwrap_or(0) % 4 {
+            0 => c.safety.joint_limit_margin = Some(value(u, 0.01, 0.1)),
+            1 => c.relative_tolerance = Some(value(u, 0.01, 0.05)),
+            2 => c.jacobian_error_signs = u32::from(u.arbitrary::<u8>().unwrap_or(0)),
+            _ => c.level1_scale[i] = value(u, 1.0, 15.0),
+        },
     }
 }
 
@@ -176,7 +182,12 @@ fn edit_admittance(c: &mut AdmittanceConfig<7>, u: &mut Unstructured<'_>) {
         8 => c.jacobian_error = value(u, 0.0, 1.2),
         9 => c.safety.max_torque = value(u, 3.0, 5.0),
         10 => c.safety.max_pull = value(u, 5.0, 10.0),
-        _ => c.safety.work_time = value(u, 10.0, 20.0),
+        // Issue 32's keys (added later: one more byte chooses among them).
+        _ => match u.arbitrary::<u8>().unwrap_or(0) % 3 {
+            0 => c.safety.work_time = value(u, 10.0, 20.0),
+            1 => c.relative_tolerance = Some(value(u, 0.01, 0.05)),
+            _ => c.jacobian_error_signs = u32::from(u.arbitrary::<u8>().unwrap_or(0)),
+        },
     }
 }
 

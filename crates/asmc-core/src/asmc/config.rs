@@ -4,7 +4,7 @@
 
 use nalgebra::SVector;
 
-use crate::constraints::{ContactTargets, LEVEL1_ROWS};
+use crate::constraints::{ContactTargets, LEVEL1_ROWS, MAX_RATE_CONSTANT};
 use crate::error::{ConfigError, check, non_negative, positive};
 use crate::gains::{AdaptiveWeight, ConstraintKind, GainError, GainMode};
 use crate::posture::Posture;
@@ -406,7 +406,12 @@ impl<const N: usize> Config<N> {
         positive("targets.fx_max", t.fx_max)?;
         positive("targets.fy_max", t.fy_max)?;
         for &k in &t.k {
-            non_negative("targets.k", k)?;
+            check(
+                k.is_finite() && (0.0..=MAX_RATE_CONSTANT).contains(&k),
+                "targets.k",
+                "in [0, 100] s (constraints::MAX_RATE_CONSTANT)",
+                k,
+            )?;
         }
         non_negative("u_plus", self.u_plus)?;
         for (i, &w) in self.weights.iter().enumerate() {
