@@ -403,6 +403,50 @@ fn a_rate_constant_past_its_bound_is_refused_and_at_it_phi_stays_finite() {
 }
 
 #[test]
+fn an_effective_gain_that_overflows_is_refused_and_never_returned() {
+    // Found by fuzzing (corpus `found-infinite-gain`): W̄x = u⁺ = 1e300,
+    // each finite, were accepted, and the tick returned gains[3] = W̄x u⁺
+    // = ∞ (the x row inactive, so q̈c stayed finite).
+    let mut c = in_contact();
+    c.u_plus = 1e300;
+    c.weights[3] = 1e300;
+    assert_eq!(c.validate().unwrap_err().field, "u_plus");
+    // A weight that grows until W̄ u⁺ overflows: every tick until then
+    // returns finite gains, the one that overflows is a fault (b₁ = W̄ u⁺
+    // overflows in the hierarchy, or the gains' own check).
+    c.u_plus = f64::MAX / 50.0;
+    c.weights[3] = 1.0;
+    c.gain_modes[3] = asmc_core::gains::GainMode::Adaptive {
+        mu: 1.0 / c.ts,
+        window: 1,
+        leak: 0.0,
+    };
+    c.max_weights[0] = None;
+    let q0 = c.posture.q0;
+    let pose = kin(&q0, &Q::zeros()).pose_vector();
+    let mut ctl = controller(c);
+    let mut faulted = None;
+    for tick in 0..500 {
+        // x beyond Fx,max: its row active and its weight growing by 1 a tick.
+        let w = Vector6::new(25.0 + (tick % 2) as f64, 0.0, -15.0, 0.0, 0.0, 0.0);
+        match ctl.step(&Input::new(q0, Q::zeros(), w, pose)) {
+            Ok(out) => assert!(out.diagnostics.gains.iter().all(|g| g.is_finite())),
+            Err(fault) => {
+                faulted = Some(fault);
+                break;
+            }
+        }
+    }
+    assert!(
+        matches!(
+            faulted,
+            Some(Fault::NonFinite { field: "gains", .. } | Fault::Hierarchy(_))
+        ),
+        "{faulted:?}"
+    );
+}
+
+#[test]
 fn the_first_tick_sees_no_spurious_reference_acceleration() {
     let config = in_contact();
     let q0 = config.posture.q0;

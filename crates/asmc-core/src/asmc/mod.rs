@@ -320,6 +320,16 @@ impl<const N: usize> Asmc<N> {
         let l3 = h.add_identity_task(&b3)?;
         let qdd = h.solution();
         check_finite(qdd.as_slice(), "qdd")?;
+        // What a driver reads of the tick is finite too, or the tick is a
+        // fault (found by fuzzing: W̄x = u⁺ = 1e300, each finite, made the
+        // effective gain W̄x u⁺ infinite on an accepted tick).
+        let wv = SVector::<f64, LEVEL1_ROWS>::from_fn(|i, _| weights[i].weight());
+        if phase == Phase::Approach {
+            used = wv;
+        }
+        let gains = used * c.u_plus;
+        check_finite(values.phi.as_slice(), "phi")?;
+        check_finite(gains.as_slice(), "gains")?;
 
         // Commit the state only now (a fault leaves it untouched).
         self.weights = weights;
@@ -333,10 +343,6 @@ impl<const N: usize> Asmc<N> {
             wrench_rate: f_dot,
         });
 
-        let wv = SVector::<f64, LEVEL1_ROWS>::from_fn(|i, _| self.weights[i].weight());
-        if phase == Phase::Approach {
-            used = wv;
-        }
         Ok(Output {
             qdd,
             diagnostics: Diagnostics {
@@ -345,7 +351,7 @@ impl<const N: usize> Asmc<N> {
                 phi: values.phi,
                 active: mask1,
                 weights: wv,
-                gains: used * c.u_plus,
+                gains,
                 band_per_stiffness: used * (c.u_plus * c.ts),
                 rank_level1: l1.rank,
                 residual_level1: l1.residual,

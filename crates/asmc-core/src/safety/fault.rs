@@ -8,9 +8,12 @@ use crate::hierarchy::HierarchyError;
 /// Why a tick produced no command. The caller must stop the arm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Fault {
-    /// An input element is NaN or infinite.
+    /// An input element is NaN or infinite, or a value the tick computed
+    /// from finite inputs overflowed (a configuration at the edge of the
+    /// floats: the tick is refused, not returned).
     NonFinite {
-        /// `"q"`, `"qd"`, `"wrench"` or `"reference"`.
+        /// An input: `"q"`, `"qd"`, `"wrench"` or `"reference"`; or what
+        /// the tick computed: `"qdd"`, `"phi"`, `"gains"`.
         field: &'static str,
         /// Index of the first bad element.
         index: usize,
