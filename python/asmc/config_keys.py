@@ -65,7 +65,10 @@ ASMC = {
     ),
     "targets.fx_max": ("N", "lateral force bound Fx,max of the inequality |Fx| ≤ Fx,max, eq. (19)"),
     "targets.fy_max": ("N", "lateral force bound Fy,max, eq. (19)"),
-    "targets.k": ("s", "rate constants K of φ = σ + K σ̇ per level-1 row (z, α, β, x, y), at most 100 s, eqs. (27)–(33)"),
+    "targets.k": (
+        "s",
+        "rate constants K of φ = σ + K σ̇ per level-1 row (z, α, β, x, y), at most 100 s, eqs. (27)–(33)",
+    ),
     "u_plus": ("m/s², rad/s²", "switching gain u⁺ of level 1, eq. (34)"),
     "weights": ("—", "initial weights W̄ per level-1 row (z, α, β, x, y); the effective gain is W̄ u⁺"),
     "level1_scale": (
