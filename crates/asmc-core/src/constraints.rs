@@ -39,12 +39,12 @@ pub const LEVEL1_ROWS: usize = 5;
 pub const LEVEL1_WRENCH_AXES: [usize; LEVEL1_ROWS] = [2, 3, 4, 0, 1];
 
 /// The largest rate constant `K` of `φ = σ + K σ̇`, s: 100 times the
-/// longest control period ([`MAX_PERIOD`](crate::tick::MAX_PERIOD)), far
-/// beyond any contact task (the paper's is 0.15 s). It keeps `K σ̇` finite
+/// longest control period (1 s, `tick::MAX_PERIOD`), far beyond any
+/// contact task (the paper's is 0.15 s). It keeps `K σ̇` finite
 /// for every reading the safety limits let through, even at the shortest
 /// period (found by fuzzing: `K = 1.4e306` turned a finite `σ̇z` into
 /// `φz = −∞` on an accepted tick).
-pub const MAX_RATE_CONSTANT: f64 = 100.0 * crate::tick::MAX_PERIOD;
+pub const MAX_RATE_CONSTANT: f64 = 100.0;
 
 /// The parameters of the level-1 constraints.
 #[derive(Debug, Clone, Copy, PartialEq)]

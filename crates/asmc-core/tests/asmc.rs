@@ -376,6 +376,7 @@ fn an_adaptation_faster_than_one_a_tick_is_refused() {
 #[test]
 fn a_rate_constant_past_its_bound_is_refused_and_at_it_phi_stays_finite() {
     use asmc_core::constraints::MAX_RATE_CONSTANT;
+    assert_eq!(MAX_RATE_CONSTANT, 100.0 * asmc_core::tick::MAX_PERIOD); // as documented
     // Found by fuzzing (corpus `found-huge-rate-constant`): K = 1.4e306 on
     // the z row was accepted, and φz = K σ̇z was −∞ on an accepted tick.
     for k in [1.4e306, 1.01 * MAX_RATE_CONSTANT, -0.1, f64::INFINITY] {
