@@ -419,9 +419,9 @@ class AsmcConfig:
       Default: sawyer() 20.0, paper() 20.0, authors() 20.0.
     - ``targets.fy_max`` (N): lateral force bound Fy,max, eq. (19). Default: sawyer() 20.0, paper()
       20.0, authors() 20.0.
-    - ``targets.k`` (s): rate constants K of φ = σ + K σ̇ per level-1 row (z, α, β, x, y), eqs.
-      (27)–(33). Default: sawyer() [0.15, 0.15, 0.15, 0.15, 0.15], paper() [0.15, 0.15, 0.15, 0.15,
-      0.15], authors() [0.15, 0.15, 0.15, 0.15, 0.15].
+    - ``targets.k`` (s): rate constants K of φ = σ + K σ̇ per level-1 row (z, α, β, x, y), at most
+      100 s, eqs. (27)–(33). Default: sawyer() [0.15, 0.15, 0.15, 0.15, 0.15], paper() [0.15, 0.15,
+      0.15, 0.15, 0.15], authors() [0.15, 0.15, 0.15, 0.15, 0.15].
     - ``u_plus`` (m/s², rad/s²): switching gain u⁺ of level 1, eq. (34). Default: sawyer() 0.06,
       paper() 0.06, authors() 0.06.
     - ``weights`` (—): initial weights W̄ per level-1 row (z, α, β, x, y); the effective gain is W̄
