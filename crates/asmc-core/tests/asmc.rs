@@ -412,6 +412,9 @@ fn an_effective_gain_that_overflows_is_refused_and_never_returned() {
     c.u_plus = 1e300;
     c.weights[3] = 1e300;
     assert_eq!(c.validate().unwrap_err().field, "u_plus");
+    // A weight that is itself bad is named as such, not as the product.
+    c.weights[3] = f64::INFINITY;
+    assert_eq!(c.validate().unwrap_err().field, "weights");
     // A weight that grows until W̄ u⁺ overflows: every tick until then
     // returns finite gains, the one that overflows is a fault (b₁ = W̄ u⁺
     // overflows in the hierarchy, or the gains' own check).

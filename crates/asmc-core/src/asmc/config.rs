@@ -414,15 +414,6 @@ impl<const N: usize> Config<N> {
             )?;
         }
         non_negative("u_plus", self.u_plus)?;
-        for &w in &self.weights {
-            // The effective gain W̄ u⁺ (found by fuzzing: W̄x = u⁺ = 1e300).
-            check(
-                (w * self.u_plus).is_finite(),
-                "u_plus",
-                "finite times every weight (W̄ u⁺ finite)",
-                self.u_plus,
-            )?;
-        }
         for (i, &w) in self.weights.iter().enumerate() {
             AdaptiveWeight::new(kind(i), w, self.gain_modes[i]).map_err(|e| match e {
                 GainError::Weight(v) => ConfigError {
@@ -466,6 +457,16 @@ impl<const N: usize> Config<N> {
                     leak,
                 )?;
             }
+        }
+        for &w in &self.weights {
+            // The effective gain W̄ u⁺, each factor valid by now (found by
+            // fuzzing: W̄x = u⁺ = 1e300).
+            check(
+                (w * self.u_plus).is_finite(),
+                "u_plus",
+                "finite times every weight (W̄ u⁺ finite)",
+                self.u_plus,
+            )?;
         }
         for &c in &self.level1_scale {
             positive("level1_scale", c)?;
