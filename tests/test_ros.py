@@ -13,18 +13,33 @@ import pytest
 from ros_helpers import NODE, ROBOT, Observer, process, stop, wait_for
 
 from asmc.ros import topics
+from asmc.sim import Scenario, run
 from asmc.sim.logs import read
 
 #: Real time, two processes: run alone (scripts/test runs these after the rest).
 pytestmark = pytest.mark.realtime
 
 
-def served(tmp_path, scenario: str, *node_params: str):
-    """The robot serving `scenario` and the node driving it, both running."""
+def served(tmp_path, scenario: str, *node_params: str, robot_sets: tuple[str, ...] = ()):
+    """The robot serving `scenario` (with `robot_sets`, scenario keys of its
+    scene) and the node driving it, both running."""
     robot_log, node_log = tmp_path / "robot.log", tmp_path / "node.log"
-    robot = process([*ROBOT, scenario, "--ros"], robot_log)
+    sets = [arg for key in robot_sets for arg in ("--set", key)]
+    robot = process([*ROBOT, scenario, "--ros", *sets], robot_log)
     node = process([*NODE, "-p", f"scenario:={scenario}", *node_params], node_log)
     return robot, node, robot_log, node_log
+
+
+#: The circle's contact for the force test (docs/friction-cone.md, "The
+#: contact's time constant"): 30 ms, where issue 29's 2 N lies between a
+#: node that is on time and one a tick late.
+CIRCLE_CONTACT = 0.03
+
+
+def fz_error_rms(traces, limits) -> float:
+    """The circle's force error once it runs (after 5 s, in contact)."""
+    fz = traces.wrench[(traces.t >= 5.0) & traces.contact, 2]
+    return float(np.sqrt(np.mean((fz - limits.fz_ref) ** 2)))
 
 
 def performance(node_log) -> str:
@@ -33,8 +48,22 @@ def performance(node_log) -> str:
 
 
 def test_the_circle_over_dds_holds_the_force(tmp_path):
+    """Issue 29's circle: the force error within 2 N RMS over 20 s, and
+    within 0.4 N of the same circle in one process.
+
+    The circle's error is mostly the scene's contact model's, not the
+    loop's (docs/friction-cone.md, `scripts/cone-map --latency`: this
+    window in one process, as shipped and under three noise seeds). On the
+    shipped contact (20 ms time constant) and the Sawyer's loop (4 ms) the
+    law gives 1.73–1.94 N, and 2.65–2.99 N with the command a tick late;
+    over DDS 1.6–2.3 N, where 2 N would say nothing about the node. On the
+    30 ms contact served here: 1.45–1.70 N on time, 2.44–2.52 N a tick
+    late, so 2 N fails a node that is a tick late (tried: a node publishing
+    the previous tick's command read 2.42 and 2.44 N) and holds one that is
+    on time."""
     log = tmp_path / "node.mcap"
-    robot, node, robot_log, node_log = served(tmp_path, "circle", "-p", f"log:={log}")
+    contact = f"scene.contact_timeconst={CIRCLE_CONTACT}"
+    robot, node, robot_log, node_log = served(tmp_path, "circle", "-p", f"log:={log}", robot_sets=(contact,))
     with robot as r:
         wait_for(robot_log, "serving circle", 60, r)
         with node as n:
@@ -44,18 +73,16 @@ def test_the_circle_over_dds_holds_the_force(tmp_path):
     traces, limits, meta = read(log)
     assert traces.t[-1] >= 20.0 and meta["robot"] == "ros2"
     assert traces.contact[traces.t >= 2.0].all()
-    fz = traces.wrench[(traces.t >= 5.0) & traces.contact, 2]
-    rms = float(np.sqrt(np.mean((fz - limits.fz_ref) ** 2)))
-    # Issue 29 asks ≤ 2 N; the law itself does not give that reliably. The
-    # same window of the same circle in one process, on the Sawyer's loop
-    # (4 ms), measures 1.75–2.23 N across sensor-noise seeds (0.01 N: the
-    # chatter is chaotic), 2.2–2.4 N a tick of latency later and 2.6–2.9 N
-    # at 20 ms. So the bound is the in-process spread's, and the loop's own
-    # lateness is asserted directly below.
-    assert rms <= 2.5, rms
+    rms = fz_error_rms(traces, limits)
+    alone = run(Scenario.load("circle", {"duration": 20.5, "scene.contact_timeconst": CIRCLE_CONTACT}))
+    in_process = fz_error_rms(alone.traces, alone.limits)
+    assert rms <= 2.0, (rms, in_process)
+    assert rms <= in_process + 0.4, (rms, in_process)  # what DDS and two processes add
     p99 = float(re.search(r"arrival to publication p50 \d+ µs, p99 (\d+) µs", node_log.read_text()).group(1))
     assert p99 <= 10_000, performance(node_log)  # from a state's arrival to the command: within half a tick
-    print(f"Fz error RMS {rms:.2f} N over {traces.t[-1]:.1f} s; {performance(node_log)}")
+    print(
+        f"Fz error RMS {rms:.2f} N (one process {in_process:.2f} N) over {traces.t[-1]:.1f} s; {performance(node_log)}"
+    )
     from asmc.sim.cli import main
 
     assert main(["report", str(log)]) == 0  # the simulation's report reads a node's log

@@ -94,6 +94,16 @@ class SceneConfig:
     #: circle the pyramid's friction snaps to its edges' directions, and the
     #: normal force follows (docs/friction-cone.md).
     friction_cone: str = "pyramidal"
+    #: The contacts' time constant, s: MuJoCo's `solref` (timeconst, damping
+    #: ratio 1) on every geom, 0.02 s its default (every shipped result). A
+    #: shorter one makes the contact itself stiffer; the plate's spring is in
+    #: series with it. Under the elliptic cone MuJoCo's default contact is
+    #: far softer than under the pyramid (docs/friction-cone.md: the plate
+    #: measured through it at 7.3 kN/m instead of 8.3), so comparing the
+    #: cones alone also compares two contact stiffnesses. At least two
+    #: physics steps (MuJoCo would raise a shorter one to that: its
+    #: `mjDSBL_REFSAFE`, "make ref[0]>=2*timestep").
+    contact_timeconst: float = 0.02
     #: Plate top relative to the tool face at `home`, m (> 0: pressed in).
     preload: float = 0.0
     #: The plate's centre relative to the tool tip at `home`, m (x, y in the
@@ -145,6 +155,14 @@ class SceneConfig:
         if self.friction_cone not in FRICTION_CONES:
             raise ValueError(
                 f"scene.friction_cone: expected one of {sorted(FRICTION_CONES)}, got {self.friction_cone!r}"
+            )
+        # MuJoCo raises a shorter time constant to two steps (mjDSBL_REFSAFE):
+        # refused here instead, so what runs is what was asked for.
+        tc = self.contact_timeconst
+        if isinstance(tc, bool) or not isinstance(tc, int | float) or not (2 * self.timestep <= tc < np.inf):
+            raise ValueError(
+                f"scene.contact_timeconst: expected at least two physics steps ({2 * self.timestep:g} s), "
+                f"got {self.contact_timeconst!r}"
             )
 
     @property
@@ -448,6 +466,8 @@ def _compile(c: SceneConfig) -> mujoco.MjModel:
             mass=c.obstacle_mass,
             rgba=[0.9, 0.5, 0.2, 0.8],
         )
+    for geom in spec.geoms:
+        geom.solref = [c.contact_timeconst, 1.0]  # mixed per contact; the same on all, so this one
     return spec.compile()
 
 
