@@ -48,7 +48,7 @@ READING_BAND = 0.5
 #: +0.45 N (`obstacle-mid-panda`; `obstacle-mid` at 2394.7 s).
 TRUE_BAND = 1.0
 #: The claims judged here, by section (§6.3: tests/test_sim_scenarios.py).
-SECTIONS = ("6.2", "6.4", "6.5", "7.2", "7.3", "7.4")
+SECTIONS = ("6.2", "6.4", "6.5", "7.2", "7.3", "7.4", "7.5")
 #: docs/arms.md's names of the arms → their §6.2 A obstacle scenario.
 ARMS = {"Sawyer": "obstacle-mid"} | {a: f"obstacle-mid-{a.lower()}" for a in ("Panda", "UR5e", "Gen3")}
 #: The laws the runs here use: the reproduction's (shipped, paper), the
@@ -182,6 +182,7 @@ VERDICTS = {
     "6.5": "as shipped: holds; paper's law: does not hold",
     "7.2": "holds",
     "7.3": "holds as the paper ran it (15° in 3 s: the CAC lags the plate, the ASMC follows it); not at 15° in 1 s",
+    "7.5": "holds",
 }
 
 
@@ -225,6 +226,14 @@ def test_the_verdicts_directions_in_numbers(results):
     peak = {n: np.degrees(t.max()) for n, t in tilt.items()}
     assert peak["steep-tilt-cac"] > 3 * peak["steep-tilt-asmc"] and peak["steep-tilt-asmc"] < 2.0, peak
     assert peak["steep-fast-tilt-asmc"] > 15.0 > peak["steep-fast-tilt-cac"], peak
+    # §7.5: the largest |σeq,z|, |Fα|, |Fβ| of the runs of the paper's Figs.
+    # 5, 10b and 11b within 1.5× of its 10 N, 0.4, 0.4 N·m (measured, MuJoCo
+    # 4.2: 10.4–11.0 N, 0.32–0.36 N·m; docs/friction-cone.md maps them over
+    # the contact's time constant: 14.7–21.2 N on the stiffest).
+    for n in ("dynamic", "compare-asmc", "tilt-asmc"):
+        r = results.run(n)
+        z, a, b = measures.equality_peaks(r.traces, r.limits.fz_ref, r.limits.settle)
+        assert 10.0 / 1.5 <= z <= 15.0 and 0.4 / 1.5 <= min(a, b) and max(a, b) <= 0.6, (n, z, a, b)
 
 
 def test_the_jacobian_error_claim_is_not_reproduced(results):

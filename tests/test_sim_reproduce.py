@@ -49,6 +49,21 @@ def test_path_width_is_the_spread_of_the_radius_while_a_row_is_active():
     assert measures.path_width(tr) == pytest.approx(0.008, rel=0.05)
 
 
+def test_equality_peaks_are_the_largest_in_contact_after_the_settle():
+    tr = traces(500)
+    tr.contact = np.ones(500, dtype=bool)
+    tr.wrench[:, 2] = -15.0 + 3.0 * np.sin(tr.t)  # σeq,z within ±3 N
+    tr.wrench[100, 2] = -40.0  # a spike at 2 s: counted
+    tr.wrench[10, 2] = 0.0  # the approach, before the settle: not counted
+    tr.wrench[:, 3], tr.wrench[:, 4] = 0.2 * np.cos(tr.t), -0.3
+    tr.contact[200] = False
+    tr.wrench[200, 4] = 5.0  # out of contact: not counted
+    z, a, b = measures.equality_peaks(tr, -15.0, settle=1.0)
+    assert z == pytest.approx(25.0) and a == pytest.approx(0.2, abs=1e-3) and b == pytest.approx(0.3)
+    tr.contact[:] = False
+    assert all(math.isnan(x) for x in measures.equality_peaks(tr, -15.0, settle=1.0))
+
+
 def test_a_run_is_stable_without_a_stop_and_with_at_most_twice_the_force_error():
     ref = {"fz_error_rms": 1.0, "tracking_rms": 0.001}
     assert measures.stable({"faults": [], "fz_error_rms": 1.9, "tracking_rms": 0.02}, ref)  # a distorted path is stable
@@ -122,7 +137,7 @@ def test_the_results_page_comes_from_one_call(tmp_path):
     assert all(p.is_file() for p in res.logs.values())
     page = (tmp_path / "docs" / "results.md").read_text()
     sections = re.findall(r"^\| (\d\.\d) \|", page, flags=re.M)
-    assert sections == ["6.2", "6.3", "6.4", "6.5", "7.2", "7.3", "7.4"]
+    assert sections == ["6.2", "6.3", "6.4", "6.5", "7.2", "7.3", "7.4", "7.5"]
     assert "quick check" in page
     for name in (f.name for f in claims.figures()):
         assert (tmp_path / "docs" / "figures" / "results" / f"{name}.png").stat().st_size > 5_000

@@ -27,7 +27,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from asmc.sim import measures
-from asmc.sim.figures import constraints, forces, gains, joints, path, pitch
+from asmc.sim.figures import chatter, constraints, forces, gains, joints, path, pitch
 from asmc.sim.results import Results
 
 #: The laws a paper run is run with: what the shipped `sawyer` preset runs,
@@ -444,6 +444,44 @@ def _jacobian_claim(res: Results) -> tuple[str, str]:
             largest["cac"] < 0.05 <= 0.15 <= largest["asmc"], "holds", "does not hold: the CAC survives 5 %"
         ) + ("" if largest["cac"] < 0.05 else f" (up to {100 * largest['cac']:.0f} %)")
     return ours, judged
+
+
+#: §7.5: the paper's largest peaks of σeq,z (N), σeq,α and σeq,β (N·m) over
+#: its experiments, from the runs of its Figs. 5 (§6.5), 10b (§7.2) and 11b
+#: (§7.3); "around" them: within PEAK_FACTOR of each.
+PEAKS = (10.0, 0.4, 0.4)
+PEAK_RUNS = ("dynamic", "compare-asmc", "tilt-asmc")
+PEAK_FACTOR = 1.5
+
+
+@claim(
+    "7.5",
+    "the chattering, the method's main limitation, is mitigated by the filter (18)–(19): the largest force peaks of "
+    "σeq,z, σeq,α and σeq,β in the experiments are around 10 N, 400 N·mm and 400 N·mm",
+    "about 10 N, 400 N·mm, 400 N·mm (Figs. 5, 10b, 11b)",
+    runs=PEAK_RUNS,
+    figures=(
+        Figure(
+            "fig5-10-11-chatter",
+            "§7.5: σeq,z, σeq,α, σeq,β in the runs of Figs. 5, 10b and 11b (shipped), the paper's peaks dashed",
+            lambda r: chatter(*(r.run(n) for n in PEAK_RUNS), peaks=PEAKS),
+        ),
+    ),
+)
+def _chattering_claim(res: Results) -> tuple[str, str]:
+    peaks = {}
+    for n in PEAK_RUNS:
+        r = res.run(n)
+        peaks[n] = measures.equality_peaks(r.traces, r.limits.fz_ref, r.limits.settle)
+    ours = "largest |σeq,z|, |σeq,α|, |σeq,β| after the settle, in contact: " + "; ".join(
+        f"{n} {z:.1f} N, {1e3 * a:.0f} / {1e3 * b:.0f} N·mm" for n, (z, a, b) in peaks.items()
+    )
+    around = all(
+        paper / PEAK_FACTOR <= ours_ <= paper * PEAK_FACTOR
+        for p in peaks.values()
+        for ours_, paper in zip(p, PEAKS, strict=True)
+    )
+    return ours, verdict(around, "holds", f"does not hold (not within {PEAK_FACTOR:g}× of the paper's)")
 
 
 # ------------------------------------------------------------------ helpers

@@ -12,6 +12,8 @@ Each figure is a function taking :class:`Run` objects and returning a
 - :func:`constraints`: σ of each level-1 row (the inequality rows' limit is
   σ ≤ 0) and φ = σ + K σ̇, with the inequality rows' active stretches
   shaded;
+- :func:`chatter`: the equality constraints σeq,z = Fz − Fz,ref, σeq,α =
+  Fα, σeq,β = Fβ with bands of a given peak (the paper's §7.5);
 - :func:`gains`: the switching gains u⁺ = W̄ u⁺ of every level-1 row;
 - :func:`path`: the tool's path against the reference, top view (x, y) and
   3-D;
@@ -117,6 +119,34 @@ def constraints(*runs: Run) -> Figure:
                 _shade(a, tr.t, tr.active[:, i])
             a.set_ylabel(f"{ROW_LABELS[row]} [N]" if i in (0, 3, 4) else f"{ROW_LABELS[row]} [N·m]")
             a.legend(loc="upper right", fontsize="x-small", ncol=2)
+        axes[0][col].set_title(run.label)
+        axes[-1][col].set_xlabel("time [s]")
+    return fig
+
+
+def chatter(*runs: Run, peaks: tuple[float, float, float] | None = None) -> Figure:
+    """σeq,z = Fz − Fz,ref, σeq,α = Fα and σeq,β = Fβ after the settle and
+    in contact (the paper's §7.5 on Figs. 5, 10b, 11b), with ±`peaks`
+    (N, N·m, N·m) dashed: one column per run."""
+    fig, axes = _grid(3, len(runs), sharex="col", height=1.6)
+    for col, run in enumerate(runs):
+        tr, lim = run.traces, run.limits
+        keep = (tr.t >= lim.settle) & (tr.contact if tr.contact is not None else True)
+        t = np.where(keep, tr.t, np.nan)
+        for i, (values, label, unit) in enumerate(
+            (
+                (tr.wrench[:, 2] - lim.fz_ref, "σeq,z", "N"),
+                (tr.wrench[:, 3], "σeq,α", "N·m"),
+                (tr.wrench[:, 4], "σeq,β", "N·m"),
+            )
+        ):
+            a = axes[i][col]
+            a.plot(t, values, color=MEASURED, lw=0.5, label=label)
+            if peaks is not None:
+                for bound in (peaks[i], -peaks[i]):
+                    a.axhline(bound, color=LIMIT, lw=1.0, ls="--")
+            a.set_ylabel(f"{label} [{unit}]")
+            a.legend(loc="upper right", fontsize="x-small")
         axes[0][col].set_title(run.label)
         axes[-1][col].set_xlabel("time [s]")
     return fig

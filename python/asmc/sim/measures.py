@@ -12,7 +12,9 @@ the results page (docs/results.md); the claims themselves are
   the tool's tilt against the plate (the paper's own measure, by eye);
 - :func:`stable` (§7.4): whether a run counts as stable, by the force and
   by the path (:data:`PATH_BAND` on the metric ``path_oscillation``,
-  :func:`asmc.sim.metrics.path_oscillation`).
+  :func:`asmc.sim.metrics.path_oscillation`);
+- :func:`equality_peaks` (§7.5): the largest peaks of the equality
+  constraints σeq,z = Fz − Fz,ref, σeq,α = Fα, σeq,β = Fβ.
 """
 
 from __future__ import annotations
@@ -172,3 +174,14 @@ def stable_path(metrics: Mapping[str, Any]) -> bool:
     if oscillation is None or np.isnan(oscillation):
         return True
     return bool(oscillation <= PATH_BAND)
+
+
+def equality_peaks(tr: Traces, fz_ref: float, settle: float) -> tuple[float, float, float]:
+    """§7.5: the largest |σeq,z| = |Fz − Fz,ref| (N), |σeq,α| = |Fα| and
+    |σeq,β| = |Fβ| (N·m) the controller read, after `settle` s and in
+    contact (the approach's force ramp is not chatter)."""
+    keep = (tr.t >= settle) & tr.contact
+    if not keep.any():
+        return (float("nan"),) * 3
+    w = tr.wrench[keep]
+    return float(np.abs(w[:, 2] - fz_ref).max()), float(np.abs(w[:, 3]).max()), float(np.abs(w[:, 4]).max())
