@@ -93,6 +93,8 @@ def main() -> None:
     print(f"  asmc.sim.run, MCAP logging:                {w:.2f} s wall ({s.duration / w:.0f}x real time)")
     print(f"  asmc.sim.run, no log:                      {p:.2f} s wall ({s.duration / p:.0f}x real time)")
     print(f"  ratio {w / b:.2f}   (all runs: {', '.join(f'{x[1] / x[0]:.2f}' for x in runs)})")
+    best_bare, best_run = min(x[0] for x in runs), min(x[1] for x in runs)
+    print(f"  ratio of the bests (each side's fastest of 5): {best_run / best_bare:.2f}")
     print(f"  ratio without logging {p / b:.2f}")
     print(f"  per tick: bare {1e6 * b / ticks:.0f} µs, run {1e6 * w / ticks:.0f} µs")
     print(

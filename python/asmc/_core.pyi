@@ -18,6 +18,7 @@ __all__ = [
     "ChainError",
     "ControlFault",
     "Diagnostics",
+    "DiagnosticsTable",
     "Driver",
     "Kinematics",
     "Recorder",
@@ -396,6 +397,44 @@ class Diagnostics:
         """Pose error fed to level 2, pref − p with the angles wrapped and the
         error bounded (``tracking.max_position_error``,
         ``tracking.max_angle_error``), m and rad, shape (6,)."""
+
+@final
+class DiagnosticsTable:
+    """A run's :class:`Diagnostics` kept tick by tick, for its traces.
+    ``push(d)`` copies a tick's wrench, pose, weights, gains, σ, φ,
+    active rows, contact phase and active work into buffers made once for
+    ``capacity`` ticks (no allocation a tick); ``columns()`` gives them
+    back as arrays of ``len(table)`` rows. The same values as the
+    ``Diagnostics`` getters, bit for bit.
+
+    >>> import asmc, numpy as np
+    >>> from asmc.sim import arms
+    >>> chain = arms.load("sawyer").chain()
+    >>> cfg = asmc.AsmcConfig.sawyer()
+    >>> cfg["approach.enabled"] = False
+    >>> ctl = asmc.Asmc(chain, cfg)
+    >>> q = np.array(cfg["posture.q0"])
+    >>> p = chain.kinematics(q).pose_vector
+    >>> table = asmc.DiagnosticsTable(100)
+    >>> for k in range(3):
+    ...     qdd, d = ctl.step(q, np.zeros(7), np.array([0.0, 0.0, -14.0 - k, 0.0, 0.0, 0.0]), p)
+    ...     table.push(d)
+    >>> cols = table.columns()
+    >>> len(table), cols["wrench"].shape, cols["active"].shape, bool(cols["contact"].all())
+    (3, (3, 6), (3, 5), True)"""
+
+    def __new__(cls, capacity: int) -> DiagnosticsTable: ...
+    def push(self, d: Diagnostics) -> None:
+        """Append one tick's diagnostics (IndexError once ``capacity`` ticks
+        are in)."""
+
+    def __len__(self) -> int: ...
+    def columns(self) -> dict[str, _Array]:
+        """The ticks pushed so far as arrays (copies), ``len(table)`` rows
+        each: ``wrench`` (6), ``pose`` (6), ``weights``, ``gains``,
+        ``sigma``, ``phi`` (5: z α β x y), ``active_work`` (4), ``active``
+        (5 booleans) and ``contact`` (one boolean a tick: the phase was
+        ``"contact"``)."""
 
 @final
 class AsmcConfig:

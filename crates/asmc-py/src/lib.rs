@@ -18,6 +18,7 @@ mod driver;
 mod hierarchy;
 mod recorder;
 mod recycle;
+mod table;
 mod wrench;
 
 use pyo3::create_exception;
@@ -53,6 +54,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<chain::Chain>()?;
     m.add_class::<chain::Kinematics>()?;
     m.add_class::<controller::Diagnostics>()?;
+    m.add_class::<table::DiagnosticsTable>()?;
     m.add_class::<controller::Asmc>()?;
     m.add_class::<controller::Admittance>()?;
     m.add_class::<config::AsmcConfig>()?;

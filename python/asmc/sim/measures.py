@@ -179,8 +179,11 @@ def stable_path(metrics: Mapping[str, Any]) -> bool:
 def equality_peaks(tr: Traces, fz_ref: float, settle: float) -> tuple[float, float, float]:
     """§7.5: the largest |σeq,z| = |Fz − Fz,ref| (N), |σeq,α| = |Fα| and
     |σeq,β| = |Fβ| (N·m) the controller read, after `settle` s and in
-    contact (the approach's force ramp is not chatter)."""
-    keep = (tr.t >= settle) & tr.contact
+    contact (the approach's force ramp is not chatter; traces without the
+    phase: after `settle`)."""
+    keep = tr.t >= settle
+    if tr.contact is not None:
+        keep &= tr.contact
     if not keep.any():
         return (float("nan"),) * 3
     w = tr.wrench[keep]

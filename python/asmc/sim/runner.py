@@ -151,13 +151,14 @@ def run(
         weights=np.zeros((ticks, len(ROWS))),
         gains=np.zeros((ticks, len(ROWS))),
         sigma=np.zeros((ticks, len(ROWS))),
-        phi=(phis := np.zeros((ticks, len(ROWS)))),
+        phi=np.zeros((ticks, len(ROWS))),
         active=np.zeros((ticks, len(ROWS)), dtype=bool),
         command=(commands := np.zeros((ticks, scene.dof))),
         true_wrench=(truth := np.zeros((ticks, 6))),
-        contact=(contact := np.zeros(ticks, dtype=bool)),
-        work=(work := np.zeros((ticks, len(WORK)))),
+        contact=np.zeros(ticks, dtype=bool),
+        work=np.zeros((ticks, len(WORK))),
     )
+    table = asmc.DiagnosticsTable(max(ticks, 1))  # each tick's diagnostics, into `tr` after the run
     normals = np.zeros((ticks, 3))  # the plate's normal at each tick, for `Traces.tilt`
     faulty = FaultySensor(list(parts.faults))
     if ticks:
@@ -170,6 +171,7 @@ def run(
         rec = asmc.Recorder(str(mcap_path), meta, chain=chain)
     events = _events(s, parts)
     springs = None  # the plate's stiffness last set
+    plate_normal = scene.plate_normal_view()
     done = 0
     every = max(ticks // 100, 1)
     start = time.perf_counter()
@@ -200,18 +202,10 @@ def run(
                 if tick % SCENE_EVERY == 0:
                     rec.scene(t, _boxes(scene))
                     rec.targets(t, limits.fz_ref, limits.fx_max, limits.fy_max)
-            tr.wrench[tick] = diag.wrench  # what the controller read: the pipeline's
-            tr.pose[tick] = diag.pose
+            table.push(diag)  # the wrench (what the controller read: the pipeline's), pose, σ, φ, …
             tr.reference[tick] = p_ref
-            tr.weights[tick] = diag.weights
-            tr.gains[tick] = diag.gains
-            tr.sigma[tick] = diag.sigma
-            phis[tick] = diag.phi
-            tr.active[tick] = diag.active
             commands[tick] = command
-            contact[tick] = diag.phase == "contact"
-            work[tick] = diag.active_work
-            normals[tick] = scene.plate_normal()  # the tilt is computed once, after the run
+            normals[tick] = plate_normal  # the tilt is computed once, after the run
             done = tick + 1
             k = (tick % CHUNK_TICKS) * steps
             w = loop.advance(command, rows[k : k + steps], sd, sensor, raw)
@@ -230,6 +224,7 @@ def run(
         if rec:
             rec.close()
         scene.close()
+    _fill(tr, table)
     tr = tr.first(done)
     tr.tilt = tool_tilt(tr.pose, normals[:done])
     result = Result(s, tr, limits, wall, mcap=mcap_path, friction=scene.contact_friction())
@@ -238,6 +233,24 @@ def run(
         result.metrics_path.write_text(json.dumps(result.metrics(), indent=2) + "\n")
         write_layout(mcap_path.with_suffix(".layout.json"))
     return result
+
+
+def _fill(tr: Traces, table: asmc.DiagnosticsTable) -> None:
+    """The rows of `tr` that come from the controller's diagnostics, from
+    the ticks `table` kept."""
+    n, cols = len(table), table.columns()
+    for name, column in (
+        ("wrench", "wrench"),
+        ("pose", "pose"),
+        ("weights", "weights"),
+        ("gains", "gains"),
+        ("sigma", "sigma"),
+        ("phi", "phi"),
+        ("active", "active"),
+        ("contact", "contact"),
+        ("work", "active_work"),
+    ):
+        getattr(tr, name)[:n] = cols[column]
 
 
 def _tared_driver(

@@ -307,7 +307,12 @@ class Scene:
     def plate_normal(self) -> np.ndarray:
         """The plate's upward normal (its z axis) in the base frame, at the
         last physics step (:func:`asmc.sim.measures.tool_tilt` takes it)."""
-        return self.data.xmat[self.ids["plate"]].reshape(3, 3)[:, 2].copy()
+        return self.plate_normal_view().copy()
+
+    def plate_normal_view(self) -> np.ndarray:
+        """:meth:`plate_normal` as a view into MuJoCo's data: it follows the
+        physics (read it each tick without a copy; do not write to it)."""
+        return self.data.xmat[self.ids["plate"], 2::3]
 
     def contact_friction(self) -> dict[str, float]:
         """Sliding friction per contact geom, as MuJoCo will combine them."""

@@ -105,10 +105,9 @@ class ForceTorqueSensor:
         self.alpha = 1.0 - np.exp(-2 * np.pi * cutoff_hz * self.dt)
         self.noise = noise
         self.bias = np.zeros(6) if bias is None else np.asarray(bias, dtype=float)
-        self.drift = np.zeros(6) if drift is None else np.asarray(drift, dtype=float)
-        for name, v in (("bias", self.bias), ("drift", self.drift)):
-            if v.shape != (6,):
-                raise ValueError(f"{name}: expected 6 values, got shape {v.shape}")
+        if self.bias.shape != (6,):
+            raise ValueError(f"bias: expected 6 values, got shape {self.bias.shape}")
+        self.drift = np.zeros(6) if drift is None else drift
         #: Time since the sensor started, s (its drift's clock).
         self.time = 0.0
         self.rng = np.random.default_rng(seed)
@@ -117,6 +116,19 @@ class ForceTorqueSensor:
         self._map = self._truth if frame == "tool" else np.hstack([-np.eye(6), np.zeros((6, 3))])
         self._weights: dict[int, tuple[float, np.ndarray]] = {}
         self._step_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    @property
+    def drift(self) -> np.ndarray:
+        """The bias's drift, per second (6 values, read-only: set it whole)."""
+        return self._drift
+
+    @drift.setter
+    def drift(self, value) -> None:
+        v = np.array(value, dtype=float)
+        if v.shape != (6,):
+            raise ValueError(f"drift: expected 6 values, got shape {v.shape}")
+        v.flags.writeable = False  # so that `_drifting` stays true to it
+        self._drift, self._drifting = v, bool(v.any())
 
     def convert(self, sensordata: np.ndarray) -> np.ndarray:
         """The ground truth: the environment's wrench on the tool (rows × 6,
@@ -141,7 +153,7 @@ class ForceTorqueSensor:
         `filtered_out` (rows × 6) each step's filtered one."""
         n = len(sensordata)
         # The bias at each step (with the drift: its clock at the step's end).
-        t_end = self.time + self.dt * np.arange(1, n + 1) if self.drift.any() else None
+        t_end = self.time + self.dt * np.arange(1, n + 1) if self._drifting else None
         self.time += self.dt * n
         if self.filtered is not None and self.noise == 0 and raw_out is None and filtered_out is None:
             # The common block: the filter's weighted sum taken over the raw
