@@ -9,10 +9,12 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 from asmc.sim.claims import evaluate
 from asmc.sim.claims import figures as claim_figures
 from asmc.sim.figures import save
+from asmc.sim.numerics import blas_core
 from asmc.sim.results import Results
 
 
@@ -70,8 +72,9 @@ def write_page(res: Results, docs: Path, quick: bool = False) -> Path:
         "it differs, for the library as shipped (the `sawyer` preset, whose reaching floor keeps the lateral force "
         "bound, [lateral-force-bound.md](lateral-force-bound.md), and whose leak settles the equality rows' gains, "
         "[gain-drift.md](gain-drift.md)). Measured with MuJoCo "
-        f"{mujoco.__version__}: the sliding-mode chatter is chaotic, so another version moves the numbers within "
-        "their spread (tests/test_full_length.py says by how much where it matters).",
+        f"{mujoco.__version__}, NumPy {np.__version__} and OpenBLAS's {blas_core() or 'unknown'} kernel: the "
+        "sliding-mode chatter is chaotic, so another version, or another CPU's kernel (`asmc.sim.numerics`), moves "
+        "the numbers within their spread (tests/test_full_length.py says by how much where it matters).",
         "",
     ]
     if quick:

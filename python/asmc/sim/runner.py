@@ -3,7 +3,9 @@ and the sensor at the physics rate, the scene's events, optional MCAP
 recording, and the run's metrics.
 
 Deterministic: the same scenario (and seed) gives the same traces and the
-same log, whatever the machine's speed (log time is simulation time).
+same log, whatever the machine's speed (log time is simulation time), on
+one machine; another CPU's BLAS kernel may move the last bits
+(:mod:`asmc.sim.numerics`, named in each log's metadata).
 """
 
 from __future__ import annotations
@@ -15,7 +17,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import mujoco
 import numpy as np
 
 import asmc
@@ -24,6 +25,7 @@ from asmc.sim.layout import write as write_layout
 from asmc.sim.loop import Loop
 from asmc.sim.measures import tool_tilt
 from asmc.sim.metrics import ROWS, WORK, Limits, Traces, metrics
+from asmc.sim.numerics import provenance
 from asmc.sim.scenario import Resolved, Scenario
 from asmc.sim.scene import Scene
 from asmc.sim.sensor import ForceTorqueSensor, pipeline_for
@@ -306,7 +308,7 @@ def metadata_of(s: Scenario, cfg: asmc.AsmcConfig | asmc.AdmittanceConfig, limit
         "scenario_json": json.dumps(s.to_dict()),
         "config_json": json.dumps(cfg.to_dict()),
         "limits_json": json.dumps(limits.__dict__),
-        "mujoco": mujoco.__version__,
+        **provenance(),
     }
 
 
