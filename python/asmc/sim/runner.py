@@ -241,18 +241,9 @@ def _fill(tr: Traces, table: asmc.DiagnosticsTable) -> None:
     """The rows of `tr` that come from the controller's diagnostics, from
     the ticks `table` kept."""
     n, cols = len(table), table.columns()
-    for name, column in (
-        ("wrench", "wrench"),
-        ("pose", "pose"),
-        ("weights", "weights"),
-        ("gains", "gains"),
-        ("sigma", "sigma"),
-        ("phi", "phi"),
-        ("active", "active"),
-        ("contact", "contact"),
-        ("work", "active_work"),
-    ):
-        getattr(tr, name)[:n] = cols[column]
+    cols["work"] = cols.pop("active_work")  # the traces' name for it
+    for name, column in cols.items():
+        getattr(tr, name)[:n] = column
 
 
 def _tared_driver(
