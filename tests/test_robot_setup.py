@@ -148,3 +148,58 @@ def test_the_collision_thresholds_leave_room_for_the_contact_the_controller_hold
     ratio = np.array(setup.torque_thresholds) / franka.EXAMPLE_TORQUE_THRESHOLDS
     np.testing.assert_allclose(ratio, 2.0)
     assert setup.flange == "panda_link8" and setup.tool.mass > 0
+
+
+class LossyFci:
+    """An FCI connection that answers ``readOnce`` with the arm where the
+    commands put it (each applied for the cycles the clock moved) and loses
+    `lose` cycles every `every` reads; it keeps every command written with
+    the cycles since the one before."""
+
+    def __init__(self, q: np.ndarray, every: int = 7, lose: int = 3):
+        self.q, self.dq = q.copy(), np.zeros(len(q))
+        self.every, self.lose, self.reads = every, lose, 0
+        self.written: list[tuple[int, np.ndarray]] = []
+        self.cycles = 1
+
+    def readOnce(self):
+        import types
+
+        self.reads += 1
+        self.cycles = 1 + (self.lose if self.reads > 5 and self.reads % self.every == 0 else 0)
+        self.q = self.q + self.dq * 1e-3 * self.cycles
+        state = types.SimpleNamespace(q=self.q.tolist(), dq=self.dq.tolist(), dq_d=self.dq.tolist())
+        return state, types.SimpleNamespace(to_sec=lambda: 1e-3 * self.cycles)
+
+    def writeOnce(self, cmd) -> None:
+        self.dq = np.array(cmd.dq)
+        self.written.append((self.cycles, self.dq.copy()))
+
+
+def differenced_jerk(written: list[tuple[int, np.ndarray]]) -> float:
+    """The largest jerk the robot differences from the commands, each over
+    the cycles between it and the one before (as the FCI and franka-sim do)."""
+    jerk, last_v, last_a = 0.0, written[0][1], np.zeros(7)
+    for cycles, v in written[1:]:
+        a = (v - last_v) / (1e-3 * cycles)
+        jerk = max(jerk, float(np.abs((a - last_a) / (1e-3 * cycles)).max()))
+        last_v, last_a = v, a
+    return jerk
+
+
+def test_the_command_moves_on_by_the_cycles_lost_so_the_robot_sees_no_jerk_step():
+    """Three cycles lost every seven: the move home's command is advanced
+    by every cycle the robot's clock moved, so the jerk the robot takes
+    from it stays within the command's own limit (without it, a one-cycle
+    step differenced over four cycles reads as an acceleration drop: the
+    reflex franka-sim raised on a loaded host)."""
+    pytest.importorskip("pylibfranka")
+    chain = arms.load("panda").chain()
+    home = np.array(Scenario.load("circle-panda").resolve().config["posture.q0"])
+    fci = LossyFci(home - 0.2)
+    out = franka.FrankaRun()
+    franka._move_home(fci, franka.Command(chain), home, out)
+    assert np.abs(fci.q - home).max() < 3e-3  # it got there
+    assert out.lost > 100 and out.cycles == len(fci.written)
+    _, jerk = franka.joint_limits()
+    assert differenced_jerk(fci.written) <= 1.01 * jerk.max(), differenced_jerk(fci.written)

@@ -404,14 +404,20 @@ class Command:
 
 
 def _cycle(active, out: FrankaRun):
-    """One readOnce, its lateness counted."""
+    """One readOnce, its lateness counted: the state, when it came, and how
+    many 1 ms cycles the robot's clock moved since the last one (more than
+    one when cycles were lost: the command must move on by as many, or the
+    robot differences a one-cycle step over several and sees the
+    acceleration drop and jump back, a jerk past its limit — franka-sim's
+    ``joint_motion_generator_acceleration_discontinuity`` after 3 lost
+    cycles on a loaded host)."""
     state, period = active.readOnce()
     steps = round(period.to_sec() / CYCLE)
     out.cycles += 1
     if steps > 1:
         out.late += 1
         out.lost += steps - 1
-    return state, time.perf_counter()
+    return state, time.perf_counter(), max(steps, 1)
 
 
 def _write(active, command: np.ndarray, out: FrankaRun, started: float, finished: bool = False) -> None:
@@ -427,13 +433,15 @@ def _move_home(active, fine: Command, home: np.ndarray, out: FrankaRun) -> None:
     """Joints to `home` at ≤ HOME_SPEED, then still (a proportional
     velocity, through the jerk-limited command)."""
     for n in range(int(30.0 / CYCLE)):
-        state, started = _cycle(active, out)  # (one readOnce, one writeOnce a cycle)
+        state, started, steps = _cycle(active, out)  # (one readOnce, one writeOnce a cycle)
         if n == 0:  # start from the last command: the FCI checks continuity against it
             fine.hold(np.array(state.dq_d))
         q, dq = np.array(state.q), np.array(state.dq)
         error = home - q
         target = np.clip(2.0 * error, -HOME_SPEED, HOME_SPEED)
-        command = fine.update(q, (target - fine.velocity) / (5 * CYCLE)) if n >= START_HOLD else fine.velocity
+        command = fine.velocity
+        for _ in range(steps if n >= START_HOLD else 0):  # as many cycles as the robot's clock moved
+            command = fine.update(q, (target - fine.velocity) / (5 * CYCLE))
         _write(active, command, out, started)
         if np.abs(error).max() < 2e-3 and np.abs(dq).max() < 2e-3:
             return
@@ -442,7 +450,7 @@ def _move_home(active, fine: Command, home: np.ndarray, out: FrankaRun) -> None:
 
 def _control(active, fine, driver, chain, reference, duration, plate, out, recorder) -> None:
     """The controller's run, then the ramp to rest and motion_finished."""
-    state, started = _cycle(active, out)
+    state, started, steps = _cycle(active, out)
     q0 = np.array(state.q)
     p0 = chain.kinematics(q0).pose_vector
     virtual = None if plate is None else VirtualPlate(chain, q0, gap=plate[0], wall=plate[1])
@@ -470,13 +478,18 @@ def _control(active, fine, driver, chain, reference, duration, plate, out, recor
                 out.command.append(fine.velocity.copy())
                 if recorder is not None:
                     recorder.record(t, diag, fine.velocity)
+        # The command moves on by as many cycles as the robot's clock did (_cycle).
         if stopping:
-            command = fine.stop()
+            for _ in range(steps):
+                command = fine.stop()
             done = fine.at_rest
             _write(active, command, out, started, finished=done)
             if done:
                 return
         else:
-            _write(active, fine.update(np.array(state.q), qdd), out, started)
+            q = np.array(state.q)
+            for _ in range(steps):
+                command = fine.update(q, qdd)
+            _write(active, command, out, started)
         cycle += 1
-        state, started = _cycle(active, out)
+        state, started, steps = _cycle(active, out)
