@@ -63,7 +63,12 @@ def test_the_circle_over_dds_holds_the_force(tmp_path):
     on time."""
     log = tmp_path / "node.mcap"
     contact = f"scene.contact_timeconst={CIRCLE_CONTACT}"
-    robot, node, robot_log, node_log = served(tmp_path, "circle", "-p", f"log:={log}", robot_sets=(contact,))
+    # The stale-stream limits three ticks, not one: this test is about the
+    # force over DDS, and a host stall of over 20 ms (measured on a loaded
+    # day: up to 19 ms in one process) stopped the node here once; the
+    # limit at one tick is the next test's.
+    stale = ("-p", "max_state_age:=0.06", "-p", "max_wrench_age:=0.06")
+    robot, node, robot_log, node_log = served(tmp_path, "circle", "-p", f"log:={log}", *stale, robot_sets=(contact,))
     with robot as r:
         wait_for(robot_log, "serving circle", 60, r)
         with node as n:
