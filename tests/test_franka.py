@@ -76,11 +76,30 @@ def timing(run: franka.FrankaRun) -> str:
     )
 
 
+#: The reflex a robot raises when the host loses its packets: the host's
+#: timing, not the controller's.
+HOST_REFLEX = "communication_constraints_violation"
+
+
+def run_on_sim(sim, controller_and_chain, reference, duration: float, **options) -> franka.FrankaRun:
+    """`franka.run` against the sim, once more if the first ended in
+    :data:`HOST_REFLEX` (franka-sim and this process share two cores without
+    a real-time kernel; a loaded host lost enough cycles for it once in CI).
+    Any other stop, or that one twice, is the test's to judge."""
+    ctl, chain = controller_and_chain
+    run = franka.run(sim.host, ctl, chain, reference, duration, realtime=False, setup=on_sim(ctl), **options)
+    if run.stop is not None and HOST_REFLEX in run.stop:
+        print(f"the host lost packets ({run.stop}): once more")
+        ctl.reset()
+        run = franka.run(sim.host, ctl, chain, reference, duration, realtime=False, setup=on_sim(ctl), **options)
+    return run
+
+
 def test_the_circle_on_a_virtual_plate_at_1_khz(sim):
     ctl, chain, spec = controller()
     reference = circle_reference(spec)
 
-    run = franka.run(sim.host, ctl, chain, reference, 20.0, realtime=False, setup=on_sim(ctl))
+    run = run_on_sim(sim, (ctl, chain), reference, 20.0)
     assert run.stop is None, f"{run.stop}\n{sim.tail()}"
     # 20 s of control (1000 ticks) after the move home, every cycle counted.
     assert len(run.t) == 1000
@@ -104,7 +123,7 @@ def test_a_virtual_obstacle_is_yielded_to_within_the_lateral_bound(sim):
     reference = circle_reference(spec)
 
     # 8 s: the circle passes the wall from about 3 s on.
-    run = franka.run(sim.host, ctl, chain, reference, 8.0, realtime=False, wall=-0.12, setup=on_sim(ctl))
+    run = run_on_sim(sim, (ctl, chain), reference, 8.0, wall=-0.12)
     assert run.stop is None, f"{run.stop}\n{sim.tail()}"
     wrench, contact = np.array(run.wrench), np.array(run.contact)
     lateral = np.abs(wrench[contact, :2]).max()
