@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -67,6 +68,35 @@ def wait_for(log: Path, text: str, timeout: float, p: subprocess.Popen | None = 
         if time.monotonic() > deadline:
             raise AssertionError(f"no {text!r} within {timeout} s:\n{log.read_text()[-3000:]}")
         time.sleep(0.05)
+
+
+#: Evidence that the host lost time in a run (tests/host_timing.py): a
+#: robot cycle late by more than a cycle (4 ms), the node's ticks further
+#: apart than 1.5 ticks (30 ms), or the node stopped on a stale stream
+#: while the robot was alive.
+ROBOT_LATE = 0.004
+NODE_GAP = 0.030
+
+
+def lost_time(robot_log: Path | None = None, node_log: Path | None = None, ticks=None) -> str | None:
+    """How the host lost time in a run, from its own records, or None:
+    the robot's closing line (``… late (by up to X ms)``), the node's log
+    (a stale-stream stop) and `ticks`, the node's tick times (s, its MCAP
+    log's or the commands' arrivals)."""
+    import numpy as np
+
+    found = []
+    if robot_log is not None and robot_log.exists():
+        late = re.search(r"(\d+) late \(by up to ([\d.]+) ms\)", robot_log.read_text(errors="replace"))
+        if late and float(late.group(2)) > 1e3 * ROBOT_LATE:
+            found.append(f"the robot's cycles {late.group(0)}")
+    if node_log is not None and node_log.exists():
+        stale = re.search(r"stopped, zero velocities: \S+: stale .*", node_log.read_text(errors="replace"))
+        if stale:
+            found.append(f"the node {stale.group(0)}")
+    if ticks is not None and len(ticks) > 1 and np.diff(ticks).max() > NODE_GAP:
+        found.append(f"the node's ticks up to {1e3 * np.diff(ticks).max():.0f} ms apart")
+    return "; ".join(found) or None
 
 
 ROBOT = ["-c", "import sys; from asmc.sim.cli import main; sys.exit(main())", "serve"]

@@ -161,12 +161,15 @@ class LossyFci:
         self.every, self.lose, self.reads = every, lose, 0
         self.written: list[tuple[int, np.ndarray]] = []
         self.cycles = 1
+        #: The robot's clock: cycles since the start, lost ones included.
+        self.clock = 0
 
     def readOnce(self):
         import types
 
         self.reads += 1
         self.cycles = 1 + (self.lose if self.reads > 5 and self.reads % self.every == 0 else 0)
+        self.clock += self.cycles
         self.q = self.q + self.dq * 1e-3 * self.cycles
         state = types.SimpleNamespace(q=self.q.tolist(), dq=self.dq.tolist(), dq_d=self.dq.tolist())
         return state, types.SimpleNamespace(to_sec=lambda: 1e-3 * self.cycles)
@@ -201,5 +204,37 @@ def test_the_command_moves_on_by_the_cycles_lost_so_the_robot_sees_no_jerk_step(
     franka._move_home(fci, franka.Command(chain), home, out)
     assert np.abs(fci.q - home).max() < 3e-3  # it got there
     assert out.lost > 100 and out.cycles == len(fci.written)
+    _, jerk = franka.joint_limits()
+    assert differenced_jerk(fci.written) <= 1.01 * jerk.max(), differenced_jerk(fci.written)
+
+
+def test_the_controller_ticks_on_the_robots_clock_when_cycles_are_lost():
+    """Three cycles lost every seven reads: the controller still ticks
+    every 20 of the robot's cycles (Ts = 20 ms of the robot's time, the
+    period the law is tuned for), not every 20 reads (28.6 ms here), and
+    the ramp to rest at the end keeps the robot's jerk limit."""
+    pytest.importorskip("pylibfranka")
+    scenario = Scenario.load("circle-panda")
+    chain = arms.load("panda").chain()
+    ctl = asmc.Asmc(chain, scenario.controller_config())
+    home = np.array(scenario.resolve().config["posture.q0"])
+    fci = LossyFci(home)
+    fine = franka.Command(chain)
+    fine.hold(np.zeros(7))
+    driver = asmc.Driver(ctl, franka.command(chain, ctl.ts))
+    ticks: list[int] = []
+
+    class Clocked:  # a recorder that notes the robot's clock at each tick
+        def record(self, t, diag, command):
+            ticks.append(fci.clock)
+
+    out = franka.FrankaRun()
+    franka._control(fci, fine, driver, chain, lambda t, p0: p0, 2.0, (0.005, None), out, Clocked())
+    assert out.stop is None and len(out.t) == len(ticks) == 100
+    assert out.lost > 200  # cycles were lost all along
+    ideal = franka.CYCLES_PER_TICK * np.arange(len(ticks)) + ticks[0]
+    # Each tick at the first read on or after its cycle: at most the 3 lost late.
+    assert np.all((ticks >= ideal) & (ticks <= ideal + fci.lose)), np.array(ticks) - ideal
+    assert fine.at_rest
     _, jerk = franka.joint_limits()
     assert differenced_jerk(fci.written) <= 1.01 * jerk.max(), differenced_jerk(fci.written)

@@ -10,7 +10,8 @@ import time
 
 import numpy as np
 import pytest
-from ros_helpers import NODE, ROBOT, Observer, process, stop, wait_for
+from host_timing import blamed_on_the_host, until_the_host_keeps_time
+from ros_helpers import NODE, ROBOT, Observer, lost_time, process, stop, wait_for
 
 from asmc.ros import topics
 from asmc.sim import Scenario, run
@@ -34,6 +35,14 @@ def served(tmp_path, scenario: str, *node_params: str, robot_sets: tuple[str, ..
 #: contact's time constant"): 30 ms, where issue 29's 2 N lies between a
 #: node that is on time and one a tick late.
 CIRCLE_CONTACT = 0.03
+
+
+#: The stale-stream limits of the tests about the force over DDS: three
+#: ticks, not the default one (a host stall of over 20 ms stopped the node
+#: there in CI: measured up to 19 ms in one process on a loaded day, and
+#: robot cycles up to 130 ms late on this 2-core VM); the one-tick limit is
+#: the killed robot's test's.
+THREE_TICKS = ("-p", "max_state_age:=0.06", "-p", "max_wrench_age:=0.06")
 
 
 def fz_error_rms(traces, limits) -> float:
@@ -61,28 +70,34 @@ def test_the_circle_over_dds_holds_the_force(tmp_path):
     late, so 2 N fails a node that is a tick late (tried: a node publishing
     the previous tick's command read 2.42 and 2.44 N) and holds one that is
     on time."""
-    log = tmp_path / "node.mcap"
     contact = f"scene.contact_timeconst={CIRCLE_CONTACT}"
-    # The stale-stream limits three ticks, not one: this test is about the
-    # force over DDS, and a host stall of over 20 ms (measured on a loaded
-    # day: up to 19 ms in one process) stopped the node here once; the
-    # limit at one tick is the next test's.
-    stale = ("-p", "max_state_age:=0.06", "-p", "max_wrench_age:=0.06")
-    robot, node, robot_log, node_log = served(tmp_path, "circle", "-p", f"log:={log}", *stale, robot_sets=(contact,))
-    with robot as r:
-        wait_for(robot_log, "serving circle", 60, r)
-        with node as n:
-            wait_for(node_log, "tared: running", 30, n)  # DDS discovery can take seconds
-            time.sleep(20.5)
-            assert stop(n) == 0, node_log.read_text()[-2000:]
-    traces, limits, meta = read(log)
-    assert traces.t[-1] >= 20.0 and meta["robot"] == "ros2"
-    assert traces.contact[traces.t >= 2.0].all()
-    rms = fz_error_rms(traces, limits)
     alone = run(Scenario.load("circle", {"duration": 20.5, "scene.contact_timeconst": CIRCLE_CONTACT}))
     in_process = fz_error_rms(alone.traces, alone.limits)
-    assert rms <= 2.0, (rms, in_process)
-    assert rms <= in_process + 0.4, (rms, in_process)  # what DDS and two processes add
+    tries = iter(range(1, 100))
+
+    def attempt():
+        here = tmp_path / f"run{next(tries)}"
+        here.mkdir()
+        log = here / "node.mcap"
+        robot, node, robot_log, node_log = served(
+            here, "circle", "-p", f"log:={log}", *THREE_TICKS, robot_sets=(contact,)
+        )
+        with robot as r:
+            wait_for(robot_log, "serving circle", 60, r)
+            with node as n, blamed_on_the_host(lambda: lost_time(robot_log, node_log)):
+                wait_for(node_log, "tared: running", 30, n)  # DDS discovery can take seconds
+                time.sleep(20.5)
+                assert stop(n) == 0, node_log.read_text()[-2000:]
+        traces, limits, meta = read(log)
+        with blamed_on_the_host(lost_time(robot_log, node_log, traces.t)):
+            assert traces.t[-1] >= 20.0 and meta["robot"] == "ros2"
+            assert traces.contact[traces.t >= 2.0].all()
+            rms = fz_error_rms(traces, limits)
+            assert rms <= 2.0, (rms, in_process)
+            assert rms <= in_process + 0.4, (rms, in_process)  # what DDS and two processes add
+        return log, node_log, traces, rms
+
+    log, node_log, traces, rms = until_the_host_keeps_time(attempt)
     p99 = float(re.search(r"arrival to publication p50 \d+ µs, p99 (\d+) µs", node_log.read_text()).group(1))
     assert p99 <= 10_000, performance(node_log)  # from a state's arrival to the command: within half a tick
     print(
@@ -97,46 +112,88 @@ def test_the_circle_over_dds_holds_the_force(tmp_path):
     assert video["frames"] >= 10  # and so does the video
 
 
-def test_obstacle_mid_keeps_the_bound_and_a_killed_robot_is_stopped_at_once(tmp_path):
+def test_obstacle_mid_over_dds_keeps_the_lateral_bound(tmp_path):
     """A shortened `obstacle-mid` (the obstacle meets the path 4 to 6 s
-    into the lap): the lateral force read within Fmax + 1 N; then the robot
-    process is killed and the node commands zero within two ticks (its
-    stale limit, one tick, and the tick that finds it), and says why."""
-    log = tmp_path / "node.mcap"
-    robot, node, robot_log, node_log = served(tmp_path, "obstacle-mid", "-p", f"log:={log}")
+    into the lap): the lateral force read within Fmax + 1 N, and past
+    Fmax − 5 N (the obstacle was met). Its stale-stream limits at three
+    ticks, as the circle's: the one-tick limit is the next test's."""
+    tries = iter(range(1, 100))
     wrench = topics.DIAGNOSTIC["wrench"]
-    with Observer([topics.COMMANDS, topics.DIAGNOSTIC["status"], wrench]) as seen, robot as r:
-        wait_for(robot_log, "serving obstacle-mid", 60, r)
-        with node as n:
-            wait_for(node_log, "tared: running", 30, n)
-            # Until the tool has met the obstacle (the lateral force the node
-            # read past Fmax − 5 N) and ridden along it for 2 s: when that
-            # happens depends on how long the approach took, not on a fixed
-            # sleep (8 s after the tare once met it at 14.3 N, on its rise).
-            met, deadline = None, time.monotonic() + 30.0
-            while (met is None or time.monotonic() < met + 2.0) and time.monotonic() < deadline:
-                read_so_far = [np.abs(topics.wrench_array(m)[:2]).max() for _, m in list(seen.got[wrench.name])]
-                if met is None and read_so_far and max(read_so_far) > 15.0:
-                    met = time.monotonic()
-                time.sleep(0.05)
-            assert met is not None, "the tool never met the obstacle within 30 s of the tare"
-            r.kill()
-            killed = time.monotonic()
-            r.wait(5.0)
-            time.sleep(1.0)
-            commands = [(t, np.array(m.data)) for t, m in seen.got[topics.COMMANDS.name]]
-            status = [m.data for _, m in seen.got[topics.DIAGNOSTIC["status"].name]]
-            assert stop(n) == 0
-    after = [(t - killed, c) for t, c in commands if t > killed]
-    moving_before = [c for t, c in commands if t <= killed][-1]
-    assert np.abs(moving_before).max() > 1e-3  # it was moving when the robot died
-    first_zero = next(t for t, c in after if not c.any())
-    assert all(not c.any() for t, c in after if t >= first_zero)  # and stays at zero
-    assert first_zero <= 0.040 + 0.004, first_zero  # two ticks, and the robot's last cycle
-    assert any("stale" in s and "joint_states" in s for s in status), status[-3:]
-    assert "stopped, zero velocities: joint_states: stale" in node_log.read_text()
-    traces, limits, _ = read(log)
-    lateral = np.abs(traces.wrench[traces.contact, :2]).max()
-    assert limits.fx_max - 5.0 < lateral <= limits.fx_max + 1.0, lateral  # met, and yielded to
-    assert any("stale" in f for f in traces.faults), traces.faults
-    print(f"lateral {lateral:.2f} N read (Fmax {limits.fx_max:g}); zero {1e3 * first_zero:.0f} ms after the kill")
+
+    def attempt():
+        here = tmp_path / f"run{next(tries)}"
+        here.mkdir()
+        log = here / "node.mcap"
+        robot, node, robot_log, node_log = served(here, "obstacle-mid", "-p", f"log:={log}", *THREE_TICKS)
+        with Observer([wrench]) as seen, robot as r:
+            wait_for(robot_log, "serving obstacle-mid", 60, r)
+            with node as n, blamed_on_the_host(lambda: lost_time(robot_log, node_log)):
+                wait_for(node_log, "tared: running", 30, n)
+                # Until the tool has met the obstacle (the lateral force the
+                # node read past Fmax − 5 N) and ridden along it for 2 s: when
+                # that happens depends on how long the approach took, not on
+                # a fixed sleep (8 s after the tare once met it at 14.3 N).
+                met, deadline = None, time.monotonic() + 30.0
+                while (met is None or time.monotonic() < met + 2.0) and time.monotonic() < deadline:
+                    if "stopped" in node_log.read_text():
+                        break  # (judged below)
+                    read_so_far = [np.abs(topics.wrench_array(m)[:2]).max() for _, m in list(seen.got[wrench.name])]
+                    if met is None and read_so_far and max(read_so_far) > 15.0:
+                        met = time.monotonic()
+                    time.sleep(0.05)
+                assert "stopped" not in node_log.read_text(), node_log.read_text()[-2000:]
+                assert met is not None, "the tool never met the obstacle within 30 s of the tare"
+                assert stop(n) == 0
+        traces, limits, _ = read(log)
+        lateral = np.abs(traces.wrench[traces.contact, :2]).max()
+        with blamed_on_the_host(lost_time(robot_log, node_log, traces.t)):
+            assert limits.fx_max - 5.0 < lateral <= limits.fx_max + 1.0, lateral  # met, and yielded to
+        return lateral, limits
+
+    lateral, limits = until_the_host_keeps_time(attempt)
+    print(f"lateral {lateral:.2f} N read (Fmax {limits.fx_max:g})")
+
+
+def test_a_killed_robot_is_stopped_within_two_ticks_and_the_node_says_why(tmp_path):
+    """The robot process killed a second into the circle: the node, at its
+    default stale-stream limit (one tick), commands zero within two ticks
+    (the limit and the tick that finds it), stays at zero, and says why on
+    its status topic, in its log and in its MCAP log."""
+    tries = iter(range(1, 100))
+
+    def attempt():
+        here = tmp_path / f"run{next(tries)}"
+        here.mkdir()
+        log = here / "node.mcap"
+        robot, node, robot_log, node_log = served(here, "circle", "-p", f"log:={log}")
+        with Observer([topics.COMMANDS, topics.DIAGNOSTIC["status"]]) as seen, robot as r:
+            wait_for(robot_log, "serving circle", 60, r)
+            with node as n:
+                with blamed_on_the_host(lambda: lost_time(node_log=node_log)):  # (the robot alive: a stop is a stall)
+                    wait_for(node_log, "tared: running", 30, n)
+                    time.sleep(1.0)
+                    assert "stopped" not in node_log.read_text(), node_log.read_text()[-2000:]
+                r.kill()
+                killed = time.monotonic()
+                r.wait(5.0)
+                time.sleep(1.0)
+                commands = [(t, np.array(m.data)) for t, m in seen.got[topics.COMMANDS.name]]
+                status = [m.data for _, m in seen.got[topics.DIAGNOSTIC["status"].name]]
+                assert stop(n) == 0
+        after = [(t - killed, c) for t, c in commands if t > killed]
+        moving_before = [c for t, c in commands if t <= killed][-1]
+        assert np.abs(moving_before).max() > 1e-3  # it was moving when the robot died
+        first_zero = next(t for t, c in after if not c.any())
+        assert all(not c.any() for t, c in after if t >= first_zero)  # and stays at zero
+        # The node's ticks as the observer saw them, the second before the kill to the zero.
+        around = [t for t, _ in commands if killed - 1.0 <= t <= killed + first_zero]
+        with blamed_on_the_host(lost_time(ticks=around)):
+            assert first_zero <= 0.040 + 0.004, first_zero  # two ticks, and the robot's last cycle
+        assert any("stale" in s and "joint_states" in s for s in status), status[-3:]
+        assert "stopped, zero velocities: joint_states: stale" in node_log.read_text()
+        traces, _, _ = read(log)
+        assert any("stale" in f for f in traces.faults), traces.faults
+        return first_zero
+
+    first_zero = until_the_host_keeps_time(attempt)
+    print(f"zero {1e3 * first_zero:.0f} ms after the kill")

@@ -3,9 +3,10 @@ bindings (``pylibfranka``, ``pip install 'asmc[franka]'``), joint-velocity
 control at 1 kHz around :class:`asmc.Driver`.
 
 **Rates.** The controller ticks every :data:`CYCLES_PER_TICK` = 20 cycles
-(Ts = 20 ms, the period its presets are tuned for: the adaptive law (21)
-and the chattering band (20) scale with Ts, so running it every 1 ms would
-be another controller). Between ticks the command is q̈c integrated every
+of the robot's clock (lost cycles counted: :func:`cycles_elapsed`; Ts =
+20 ms, the period its presets are tuned for: the adaptive law (21) and the
+chattering band (20) scale with Ts, so running it every 1 ms would be
+another controller). Between ticks the command is q̈c integrated every
 cycle by a 1 kHz :class:`asmc.VelocityCommand` within Franka's joint
 velocity, acceleration and jerk limits (libfranka's
 ``include/franka/rate_limiting.h``: ``kMaxJointAcceleration``,
@@ -387,37 +388,48 @@ class Command:
         limit = np.minimum(np.minimum(fr3_ramps, ramps[2:]), self._cap)
         return -limit[1], limit[0]
 
-    def update(self, q: np.ndarray, qdd: np.ndarray) -> np.ndarray:
-        """The next command for the acceleration `qdd` (rad/s²) at the
+    def update(self, q: np.ndarray, qdd: np.ndarray, cycles: int = 1) -> np.ndarray:
+        """The command `cycles` cycles on (:func:`cycles_elapsed`: more than
+        one after lost cycles) for the acceleration `qdd` (rad/s²) at the
         measured `q`: `qdd` itself where the envelope allows it, else the
         acceleration back into the envelope within :data:`BRAKE`."""
         lower, upper = self.envelope(q)
-        # The velocity the joint reaches if its acceleration is taken back
-        # to 0 at the jerk limit from now: what must stay inside.
-        a = self.inner.acceleration
-        v = self.inner.command + a * np.abs(a) * self._half_over_jerk
-        return self.inner.update(np.minimum(np.maximum(qdd, (lower - v) / BRAKE), (upper - v) / BRAKE))
+        for _ in range(cycles):
+            # The velocity the joint reaches if its acceleration is taken
+            # back to 0 at the jerk limit from now: what must stay inside.
+            a = self.inner.acceleration
+            v = self.inner.command + a * np.abs(a) * self._half_over_jerk
+            self.inner.update(np.minimum(np.maximum(qdd, (lower - v) / BRAKE), (upper - v) / BRAKE))
+        return self.inner.command
 
-    def stop(self) -> np.ndarray:
-        """One cycle of the ramp to rest."""
-        return self.inner.stop()
+    def stop(self, cycles: int = 1) -> np.ndarray:
+        """The ramp to rest, `cycles` cycles on."""
+        for _ in range(cycles):
+            self.inner.stop()
+        return self.inner.command
+
+
+def cycles_elapsed(period) -> int:
+    """How many 1 ms cycles the robot's clock moved since the last
+    ``readOnce`` (its ``Duration``; at least 1). More than one when cycles
+    were lost: the command must move on by as many (:meth:`Command.update`),
+    or the robot differences a one-cycle step over several and sees the
+    acceleration drop and jump back, a jerk past its limit (franka-sim's
+    ``joint_motion_generator_acceleration_discontinuity`` after 3 lost
+    cycles on a loaded host)."""
+    return max(1, round(period.to_sec() / CYCLE))
 
 
 def _cycle(active, out: FrankaRun):
-    """One readOnce, its lateness counted: the state, when it came, and how
-    many 1 ms cycles the robot's clock moved since the last one (more than
-    one when cycles were lost: the command must move on by as many, or the
-    robot differences a one-cycle step over several and sees the
-    acceleration drop and jump back, a jerk past its limit — franka-sim's
-    ``joint_motion_generator_acceleration_discontinuity`` after 3 lost
-    cycles on a loaded host)."""
+    """One readOnce, its lateness counted: the state, when it came, and
+    :func:`cycles_elapsed`."""
     state, period = active.readOnce()
-    steps = round(period.to_sec() / CYCLE)
+    steps = cycles_elapsed(period)
     out.cycles += 1
     if steps > 1:
         out.late += 1
         out.lost += steps - 1
-    return state, time.perf_counter(), max(steps, 1)
+    return state, time.perf_counter(), steps
 
 
 def _write(active, command: np.ndarray, out: FrankaRun, started: float, finished: bool = False) -> None:
@@ -439,17 +451,19 @@ def _move_home(active, fine: Command, home: np.ndarray, out: FrankaRun) -> None:
         q, dq = np.array(state.q), np.array(state.dq)
         error = home - q
         target = np.clip(2.0 * error, -HOME_SPEED, HOME_SPEED)
-        command = fine.velocity
-        for _ in range(steps if n >= START_HOLD else 0):  # as many cycles as the robot's clock moved
-            command = fine.update(q, (target - fine.velocity) / (5 * CYCLE))
-        _write(active, command, out, started)
+        if n >= START_HOLD:  # on by as many cycles as the robot's clock moved
+            fine.update(q, (target - fine.velocity) / (5 * CYCLE), steps)
+        _write(active, fine.velocity, out, started)
         if np.abs(error).max() < 2e-3 and np.abs(dq).max() < 2e-3:
             return
     raise FrankaError("the arm did not reach the home posture in 30 s")
 
 
 def _control(active, fine, driver, chain, reference, duration, plate, out, recorder) -> None:
-    """The controller's run, then the ramp to rest and motion_finished."""
+    """The controller's run, then the ramp to rest and motion_finished.
+    The controller ticks on the robot's clock: at every
+    :data:`CYCLES_PER_TICK`-th cycle the robot counted (lost cycles
+    included), its time that tick's."""
     state, started, steps = _cycle(active, out)
     q0 = np.array(state.q)
     p0 = chain.kinematics(q0).pose_vector
@@ -457,11 +471,12 @@ def _control(active, fine, driver, chain, reference, duration, plate, out, recor
     driver.hold(fine.velocity)
     qdd = np.zeros(len(q0))
     ticks = round(duration / (CYCLE * CYCLES_PER_TICK))
-    cycle = 0
+    cycle, next_tick = 0, 0  # the robot's cycles since the start, and the next tick's
     stopping = False
     while True:
-        if cycle % CYCLES_PER_TICK == 0 and not stopping:
+        if cycle >= next_tick and not stopping:
             tick = cycle // CYCLES_PER_TICK
+            next_tick = (tick + 1) * CYCLES_PER_TICK
             q, dq = np.array(state.q), np.array(state.dq)
             t = tick * CYCLE * CYCLES_PER_TICK
             wrench, at = estimated_wrench(state) if virtual is None else virtual.wrench(q, dq)
@@ -480,16 +495,11 @@ def _control(active, fine, driver, chain, reference, duration, plate, out, recor
                     recorder.record(t, diag, fine.velocity)
         # The command moves on by as many cycles as the robot's clock did (_cycle).
         if stopping:
-            for _ in range(steps):
-                command = fine.stop()
-            done = fine.at_rest
-            _write(active, command, out, started, finished=done)
-            if done:
+            fine.stop(steps)
+            _write(active, fine.velocity, out, started, finished=fine.at_rest)
+            if fine.at_rest:
                 return
         else:
-            q = np.array(state.q)
-            for _ in range(steps):
-                command = fine.update(q, qdd)
-            _write(active, command, out, started)
-        cycle += 1
+            _write(active, fine.update(np.array(state.q), qdd, steps), out, started)
         state, started, steps = _cycle(active, out)
+        cycle += steps
