@@ -1,7 +1,8 @@
 """Test-wide set-up: MuJoCo's offscreen backend (`asmc.sim` points MuJoCo at
 EGL when there is no display, but only if it imports MuJoCo first; some test
 modules import `mujoco` themselves at collection, so it is set here), and
-the summary of the real-time runs repeated (tests/host_timing.py)."""
+the summary of the real-time runs repeated and the fine checks not judged
+(tests/host_timing.py)."""
 
 import os
 import sys
@@ -19,4 +20,9 @@ def pytest_terminal_summary(terminalreporter):
     if repeated:
         terminalreporter.section(f"{len(repeated)} real-time runs repeated: the host lost time in them")
         for line in repeated:
+            terminalreporter.line(line)
+    not_judged = host_timing.not_judged()
+    if not_judged:
+        terminalreporter.section(f"{len(not_judged)} fine checks not judged: the host lost time in every run")
+        for line in not_judged:
             terminalreporter.line(line)

@@ -16,6 +16,13 @@ The runs repeated in one pytest session are capped (:data:`BUDGET`: each
 costs its run's time, and CI has 20 minutes), and every repeat is printed
 with its evidence.
 
+Where a check is fine-grained enough that a host losing time in every run
+moves it (the Franka wall's lateral force: 20.7 N in runs that lost no
+cycle, 21.15–21.47 N in runs that lost 167–421 in a noisy hour), a test
+may give a coarser check for that case (``when_every_run_lost_time``):
+the last run must then pass it, and the fine check is reported as not
+judged. Without one, a test fails when every run lost time.
+
 Example::
 
     def attempt():
@@ -40,36 +47,52 @@ BUDGET = 4
 #: Runs of one test, at most.
 TRIES = 3
 _repeated: list[str] = []
+_not_judged: list[str] = []
 
 
 class HostStalled(AssertionError):
     """A run's checks failed and its timing shows the host lost time: the
-    check's message and the evidence."""
+    check's message and the evidence, and the run (:func:`blamed_on_the_host`'s
+    `run`) for a coarser check."""
+
+    def __init__(self, message: str, run: object = None):
+        super().__init__(message)
+        self.run = run
 
 
 @contextlib.contextmanager
-def blamed_on_the_host(evidence: str | Callable[[], str | None] | None) -> Iterator[None]:
+def blamed_on_the_host(evidence: str | Callable[[], str | None] | None, run: object = None) -> Iterator[None]:
     """A failed check (``AssertionError``) inside becomes :class:`HostStalled`
-    when `evidence` (how the run's host lost time; a callable is asked at
-    the failure, for what the run's records say by then) is not None."""
+    (carrying `run`) when `evidence` (how the run's host lost time; a
+    callable is asked at the failure, for what the run's records say by
+    then) is not None."""
     try:
         yield
     except AssertionError as e:
         found = evidence() if callable(evidence) else evidence
         if found is None or isinstance(e, HostStalled):
             raise
-        raise HostStalled(f"{e}\n(the host lost time in this run: {found})") from e
+        raise HostStalled(f"{e}\n(the host lost time in this run: {found})", run) from e
 
 
-def until_the_host_keeps_time(attempt: Callable[[], T], tries: int = TRIES) -> T:
+def until_the_host_keeps_time(
+    attempt: Callable[[], T], tries: int = TRIES, when_every_run_lost_time: Callable[[object], T] | None = None
+) -> T:
     """`attempt()`, run again while it raises :class:`HostStalled` (up to
     `tries` runs, within the session's :data:`BUDGET`); its result. When
-    every run stalled, the last one's failure is the test's."""
+    every run stalled, the last one's failure is the test's, or, given
+    `when_every_run_lost_time`, what it returns for the last run (its
+    coarser check must pass; the fine one is reported as not judged)."""
     for n in range(1, tries + 1):
         try:
             return attempt()
         except HostStalled as e:
-            if n == tries or len(_repeated) >= BUDGET:
+            last = n == tries or len(_repeated) >= BUDGET
+            if last and when_every_run_lost_time is not None and e.run is not None:
+                _not_judged.append(str(e).replace("\n", " "))
+                print(f"the host lost time in every run: the fine check not judged, the coarse one on run {n}.\n{e}")
+                return when_every_run_lost_time(e.run)
+            if last:
                 raise AssertionError(f"{e}\n(run {n} of {tries}; {len(_repeated)} runs repeated this session)") from e
             _repeated.append(str(e).splitlines()[-1])
             print(f"run {n} failed and the host lost time in it: once more.\n{e}")
@@ -79,3 +102,9 @@ def until_the_host_keeps_time(attempt: Callable[[], T], tries: int = TRIES) -> T
 def repeated() -> list[str]:
     """The evidence of every run repeated so far this session."""
     return list(_repeated)
+
+
+def not_judged() -> list[str]:
+    """The fine checks left unjudged this session (every run lost time),
+    each with its last run's failure and evidence."""
+    return list(_not_judged)

@@ -71,10 +71,11 @@ def wait_for(log: Path, text: str, timeout: float, p: subprocess.Popen | None = 
 
 
 #: Evidence that the host lost time in a run (tests/host_timing.py): a
-#: robot cycle late by more than a cycle (4 ms), the node's ticks further
-#: apart than 1.5 ticks (30 ms), or the node stopped on a stale stream
-#: while the robot was alive.
-ROBOT_LATE = 0.004
+#: robot cycle late by more than a node tick (20 ms; up to 12 ms in quiet
+#: runs here, 130 ms in noisy ones), the node's ticks further apart than
+#: 1.5 ticks (30 ms), or the node stopped on a stale stream while the
+#: robot was alive.
+ROBOT_LATE = 0.020
 NODE_GAP = 0.030
 
 

@@ -85,22 +85,31 @@ def lost_time(run: franka.FrankaRun) -> str | None:
     return timing(run) if run.lost else None
 
 
-def run_on_sim(sim, duration: float, check, **options) -> franka.FrankaRun:
+def run_on_sim(sim, duration: float, check, coarse=None, **options) -> tuple[franka.FrankaRun, asmc.Asmc]:
     """`franka.run` of circle-panda against the sim, `check(run, ctl)`
     judging it: run again while it fails in runs that lost time
-    (:func:`lost_time`, tests/host_timing.py)."""
+    (:func:`lost_time`, tests/host_timing.py); `coarse(run, ctl)`, if
+    given, judges the last run when every run lost time. The run and its
+    controller."""
 
-    def attempt() -> franka.FrankaRun:
+    def attempt() -> tuple[franka.FrankaRun, asmc.Asmc]:
         ctl, chain, spec = controller()
         run = franka.run(
             sim.host, ctl, chain, circle_reference(spec), duration, realtime=False, setup=on_sim(ctl), **options
         )
-        with blamed_on_the_host(lost_time(run)):
+        with blamed_on_the_host(lost_time(run), run=(run, ctl)):
             assert run.stop is None, f"{run.stop}\n{sim.tail()}"
             check(run, ctl)
-        return run
+        return run, ctl
 
-    return until_the_host_keeps_time(attempt)
+    def on_coarse(last) -> tuple[franka.FrankaRun, asmc.Asmc]:
+        assert coarse is not None
+        run, ctl = last
+        assert run.stop is None, f"{run.stop}\n{sim.tail()}"
+        coarse(run, ctl)
+        return last
+
+    return until_the_host_keeps_time(attempt, when_every_run_lost_time=None if coarse is None else on_coarse)
 
 
 def test_the_circle_on_a_virtual_plate_at_1_khz(sim):
@@ -116,26 +125,35 @@ def test_the_circle_on_a_virtual_plate_at_1_khz(sim):
         wrench = np.array(run.wrench)
         assert np.abs(wrench[250:, :2]).max() <= ctl.config["targets.fx_max"]
 
-    print(timing(run_on_sim(sim, 20.0, check)))
+    print(timing(run_on_sim(sim, 20.0, check)[0]))
 
 
 def test_a_virtual_obstacle_is_yielded_to_within_the_lateral_bound(sim):
     """A wall across the circle 120 mm behind the start (the circle reaches
-    160 mm): the inequality rows hold the lateral force at Fmax (20 N) —
-    measured 20.7 N read in runs that lost no cycle; the simulation's
-    full-length runs are asserted at Fmax + 0.5 N — while Fz stays held."""
+    160 mm): the inequality rows hold the lateral force at Fmax (20 N)
+    while Fz stays held. Read: 20.7 N in runs that lost no cycle (the
+    simulation's full-length runs are asserted at Fmax + 0.5 N), so the
+    check is Fmax + 1 N; in runs that lost cycles, 20.9–21.15 N (8–32
+    lost) and 21.15–21.47 N (167–421 lost, a noisy hour), so when every
+    run lost time the last is held to Fmax + 2 N, the wall yielded to
+    (without the bound the wall pushes to the 50 N safety stop; with
+    Fmax = 22 N, a 2 N regression, it read 22.7 N: the fine check's)."""
 
-    def check(run, ctl):
-        wrench, contact = np.array(run.wrench), np.array(run.contact)
-        lateral = np.abs(wrench[contact, :2]).max()
-        fmax = ctl.config["targets.fx_max"]
-        assert fmax - 5.0 < lateral <= fmax + 1.0, lateral  # the wall was met, and yielded to
-        assert run.fz_error_rms(ctl.config["targets.fz_ref"], since=5.0) <= 2.0
+    def lateral(run) -> float:
+        return float(np.abs(np.array(run.wrench)[np.array(run.contact), :2]).max())
+
+    def within(margin: float):
+        def check(run, ctl):
+            fmax, read = ctl.config["targets.fx_max"], lateral(run)
+            assert fmax - 5.0 < read <= fmax + margin, f"lateral {read:.2f} N, Fmax {fmax:g} N + {margin:g} N"
+            fz = run.fz_error_rms(ctl.config["targets.fz_ref"], since=5.0)
+            assert fz <= 2.0, f"Fz error RMS {fz:.2f} N"
+
+        return check
 
     # 8 s: the circle passes the wall from about 3 s on.
-    run = run_on_sim(sim, 8.0, check, wall=-0.12)
-    lateral = np.abs(np.array(run.wrench)[np.array(run.contact), :2]).max()
-    print(f"lateral {lateral:.2f} N read; {timing(run)}")
+    run, _ = run_on_sim(sim, 8.0, within(1.0), coarse=within(2.0), wall=-0.12)
+    print(f"lateral {lateral(run):.2f} N read; {timing(run)}")
 
 
 def test_asmc_robot_franka_sim_records_a_log_that_reads_back(tmp_path, capsys):

@@ -11,6 +11,7 @@ from host_timing import HostStalled, blamed_on_the_host, until_the_host_keeps_ti
 @pytest.fixture(autouse=True)
 def fresh_budget(monkeypatch):
     monkeypatch.setattr(host_timing, "_repeated", [])
+    monkeypatch.setattr(host_timing, "_not_judged", [])
 
 
 def attempts(outcomes: list[str | None]):
@@ -23,7 +24,7 @@ def attempts(outcomes: list[str | None]):
         outcome = outcomes[len(calls) - 1]
         if outcome == "pass":
             return len(calls)
-        with blamed_on_the_host(outcome):
+        with blamed_on_the_host(outcome, run=f"run {len(calls)}"):
             raise AssertionError("the check")
 
     return attempt, calls
@@ -84,3 +85,25 @@ def test_the_evidence_can_be_asked_for_at_the_failure():
     with pytest.raises(AssertionError) as e, blamed_on_the_host(lambda: None):
         raise AssertionError("the check")
     assert not isinstance(e.value, HostStalled)
+
+
+def test_when_every_run_lost_time_the_coarse_check_judges_the_last_run():
+    attempt, calls = attempts(["a", "b", "c"])
+    result = until_the_host_keeps_time(attempt, when_every_run_lost_time=lambda run: f"coarse on {run}")
+    assert result == "coarse on run 3" and len(calls) == 3
+    assert len(host_timing.not_judged()) == 1 and "c)" in host_timing.not_judged()[0]
+
+
+def test_a_coarse_check_that_fails_is_the_tests_failure():
+    def coarse_fails(run):
+        raise AssertionError(f"coarse failed on {run}")
+
+    attempt, _calls = attempts(["a", "b", "c"])
+    with pytest.raises(AssertionError, match="coarse failed on run 3"):
+        until_the_host_keeps_time(attempt, when_every_run_lost_time=coarse_fails)
+
+
+def test_a_run_that_kept_time_and_failed_never_reaches_the_coarse_check():
+    attempt, _calls = attempts(["a", None])
+    with pytest.raises(AssertionError, match=r"the check$"):
+        until_the_host_keeps_time(attempt, when_every_run_lost_time=lambda run: run)
