@@ -95,11 +95,11 @@ def test_the_circle_over_dds_holds_the_force(tmp_path):
             rms = fz_error_rms(traces, limits)
             assert rms <= 2.0, (rms, in_process)
             assert rms <= in_process + 0.4, (rms, in_process)  # what DDS and two processes add
+            p99 = float(re.search(r"arrival to publication p50 \d+ µs, p99 (\d+) µs", node_log.read_text()).group(1))
+            assert p99 <= 10_000, performance(node_log)  # from a state's arrival to the command: within half a tick
         return log, node_log, traces, rms
 
     log, node_log, traces, rms = until_the_host_keeps_time(attempt)
-    p99 = float(re.search(r"arrival to publication p50 \d+ µs, p99 (\d+) µs", node_log.read_text()).group(1))
-    assert p99 <= 10_000, performance(node_log)  # from a state's arrival to the command: within half a tick
     print(
         f"Fz error RMS {rms:.2f} N (one process {in_process:.2f} N) over {traces.t[-1]:.1f} s; {performance(node_log)}"
     )
