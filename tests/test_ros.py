@@ -5,6 +5,7 @@ node's own MCAP log is read back for the verdicts."""
 
 from __future__ import annotations
 
+import itertools
 import re
 import time
 
@@ -29,6 +30,15 @@ def served(tmp_path, scenario: str, *node_params: str, robot_sets: tuple[str, ..
     robot = process([*ROBOT, scenario, "--ros", *sets], robot_log)
     node = process([*NODE, "-p", f"scenario:={scenario}", *node_params], node_log)
     return robot, node, robot_log, node_log
+
+
+def run_dirs(tmp_path):
+    """A directory for each run of a test (tests/host_timing.py may run it
+    again) and its node's MCAP log there."""
+    for n in itertools.count(1):
+        here = tmp_path / f"run{n}"
+        here.mkdir()
+        yield here, here / "node.mcap"
 
 
 #: The circle's contact for the force test (docs/friction-cone.md, "The
@@ -73,12 +83,10 @@ def test_the_circle_over_dds_holds_the_force(tmp_path):
     contact = f"scene.contact_timeconst={CIRCLE_CONTACT}"
     alone = run(Scenario.load("circle", {"duration": 20.5, "scene.contact_timeconst": CIRCLE_CONTACT}))
     in_process = fz_error_rms(alone.traces, alone.limits)
-    tries = iter(range(1, 100))
+    runs = run_dirs(tmp_path)
 
     def attempt():
-        here = tmp_path / f"run{next(tries)}"
-        here.mkdir()
-        log = here / "node.mcap"
+        here, log = next(runs)
         robot, node, robot_log, node_log = served(
             here, "circle", "-p", f"log:={log}", *THREE_TICKS, robot_sets=(contact,)
         )
@@ -117,13 +125,11 @@ def test_obstacle_mid_over_dds_keeps_the_lateral_bound(tmp_path):
     into the lap): the lateral force read within Fmax + 1 N, and past
     Fmax − 5 N (the obstacle was met). Its stale-stream limits at three
     ticks, as the circle's: the one-tick limit is the next test's."""
-    tries = iter(range(1, 100))
+    runs = run_dirs(tmp_path)
     wrench = topics.DIAGNOSTIC["wrench"]
 
     def attempt():
-        here = tmp_path / f"run{next(tries)}"
-        here.mkdir()
-        log = here / "node.mcap"
+        here, log = next(runs)
         robot, node, robot_log, node_log = served(here, "obstacle-mid", "-p", f"log:={log}", *THREE_TICKS)
         with Observer([wrench]) as seen, robot as r:
             wait_for(robot_log, "serving obstacle-mid", 60, r)
@@ -155,24 +161,31 @@ def test_obstacle_mid_over_dds_keeps_the_lateral_bound(tmp_path):
 
 
 def test_a_killed_robot_is_stopped_within_two_ticks_and_the_node_says_why(tmp_path):
-    """The robot process killed a second into the circle: the node, at its
-    default stale-stream limit (one tick), commands zero within two ticks
+    """The robot process killed once the node has moved it for a second:
+    the node, at its default stale-stream limit (one tick), commands zero
+    within two ticks
     (the limit and the tick that finds it), stays at zero, and says why on
     its status topic, in its log and in its MCAP log."""
-    tries = iter(range(1, 100))
+    runs = run_dirs(tmp_path)
 
     def attempt():
-        here = tmp_path / f"run{next(tries)}"
-        here.mkdir()
-        log = here / "node.mcap"
+        here, log = next(runs)
         robot, node, robot_log, node_log = served(here, "circle", "-p", f"log:={log}")
         with Observer([topics.COMMANDS, topics.DIAGNOSTIC["status"]]) as seen, robot as r:
             wait_for(robot_log, "serving circle", 60, r)
             with node as n:
                 with blamed_on_the_host(lambda: lost_time(node_log=node_log)):  # (the robot alive: a stop is a stall)
                     wait_for(node_log, "tared: running", 30, n)
-                    time.sleep(1.0)
+                    # Until the observer has seen a second of the node's motion
+                    # (50 commands not zero: its discovery of the node can
+                    # take longer than the tare).
+                    deadline = time.monotonic() + 15.0
+                    while time.monotonic() < deadline and "stopped" not in node_log.read_text():
+                        if sum(1 for _, m in list(seen.got[topics.COMMANDS.name]) if any(m.data)) >= 50:
+                            break
+                        time.sleep(0.05)
                     assert "stopped" not in node_log.read_text(), node_log.read_text()[-2000:]
+                    assert time.monotonic() < deadline, "the observer saw no second of motion within 15 s"
                 r.kill()
                 killed = time.monotonic()
                 r.wait(5.0)
