@@ -9,7 +9,11 @@ times on a shared machine are not (docs/performance-notes.md).
 - ``recorded``: the same and ``Recorder.record`` (the calling thread; the
   writer thread's own count beside it);
 - ``dynamic``: a tick of the ``dynamic`` scenario, all threads, and the
-  part inside MuJoCo's ``mj_step``, without and with the log.
+  part inside MuJoCo's ``mj_step``, without and with the log; and bare
+  MuJoCo replaying the run's commands (``benches/sim_speed.py``'s
+  ``bare``): the ratio of the simulation's thread to it is issue 25's
+  wall-time goal (≤ 1.15 with the log) counted in instructions, which
+  repeat where this host's wall times move by a third.
 
 Each is the difference of two runs of different length over the extra
 ticks, so set-up cancels. Needs valgrind; runs the installed asmc in child
@@ -47,7 +51,11 @@ if kind in ("step", "recorded"):
 else:
     from asmc.sim import Scenario, run
     log = kind == "dynamic-log"
-    run(Scenario.load("dynamic", {{"duration": 0.02 * ticks}}), record=tempfile.mktemp(suffix=".mcap") if log else None)
+    s = Scenario.load("dynamic", {{"duration": 0.02 * ticks}})
+    r = run(s, record=tempfile.mktemp(suffix=".mcap") if log else None)
+    if kind == "bare":  # the run, then its commands replayed in bare MuJoCo
+        import sim_speed
+        sim_speed.bare(s, r.traces.command)
 """
 
 
@@ -116,12 +124,25 @@ def main() -> None:
             f" the writer thread {t['writer']:,.0f}"
         )
     if "dynamic" in which:
+        ticks = {kind: per_tick(kind, 1000, 2000) for kind in ("dynamic", "dynamic-log", "bare")}
+        bare = {k: ticks["bare"][k] - ticks["dynamic"][k] for k in ticks["bare"]}  # the replay alone
         for kind in ("dynamic", "dynamic-log"):
-            t = per_tick(kind, 1000, 2000)
+            t = ticks[kind]
             label = "a tick of `dynamic` with its log:" if kind.endswith("log") else "a tick of `dynamic`:"
             print(
                 f"{label:35s}{t['all']:9,.0f} instructions, all threads;"
-                f" inside mj_step {t['mj_step']:,.0f}, outside {t['all'] - t['mj_step']:,.0f}"
+                f" inside mj_step {t['mj_step']:,.0f}, outside {t['all'] - t['mj_step']:,.0f};"
+                f" the simulation's thread outside mj_step {t['main'] - t['mj_step']:,.0f}"
+            )
+        print(
+            f"{'bare MuJoCo, the same commands:':35s}{bare['main']:9,.0f} instructions;"
+            f" inside mj_step {bare['mj_step']:,.0f}, outside {bare['main'] - bare['mj_step']:,.0f}"
+        )
+        for kind in ("dynamic", "dynamic-log"):
+            t = ticks[kind]
+            print(
+                f"  {kind} / bare: the simulation's thread {t['main'] / bare['main']:.3f},"
+                f" all threads {t['all'] / bare['main']:.3f}"
             )
 
 

@@ -173,6 +173,56 @@ def test_keyframes_interpolate_linearly_hold_at_the_ends_and_step_presence():
     assert np.allclose(np.linalg.norm(quat, axis=-1), 1.0, rtol=0, atol=1e-12)
 
 
+def test_poses_shared_by_steps_at_rest_are_the_floats_of_each_step_alone():
+    """`Timeline.poses` computes a run of steps whose channels hold still
+    once: bit for bit what each step gives alone, over the ramps and holds
+    of `dynamic` (plate moved, tilted, lifted; obstacles in and out)."""
+    s = Scenario.load("dynamic")
+    _, tl = s.build()
+    for t0 in (0.0, 24.5, 32.5, 59.5, 174.5):  # at rest; the ends of a plate ramp, a slide, a tilt; one turned in
+        t = t0 + 0.002 * np.arange(600)
+        pos, quat = tl.poses(t)
+        alone = [tl.poses(t[i : i + 1]) for i in range(len(t))]
+        for got, each in ((pos, np.concatenate([a[0] for a in alone])), (quat, np.concatenate([a[1] for a in alone]))):
+            assert np.array_equal(got, each) and np.array_equal(np.signbit(got), np.signbit(each)), t0
+
+
+def test_block_times_count_each_block_from_its_own_start():
+    """The runner computes the scene's controls for many ticks at once, with
+    each step's time as it was rounded when each block of
+    `TIME_BLOCK_TICKS` ticks was computed alone: start · ts + k · dt."""
+    from asmc.sim.runner import TIME_BLOCK_TICKS, block_times
+
+    ts, dt, steps = 0.02, 0.002, 10
+    first, ticks = 2 * TIME_BLOCK_TICKS, 2 * TIME_BLOCK_TICKS + 37  # a partial block at the end
+    each = []
+    for start in range(first, first + ticks, TIME_BLOCK_TICKS):
+        n = min(TIME_BLOCK_TICKS, first + ticks - start)
+        each.append(start * ts + dt * np.arange(n * steps))
+    assert np.array_equal(block_times(first, ticks, ts, steps, dt), np.concatenate(each))
+    assert len(block_times(first, ticks, ts, steps, dt)) == ticks * steps
+
+
+@pytest.mark.parametrize(
+    "spec",
+    [
+        {"path": "circle", "start": 1.0, "radius": 0.08, "period": 10.0},
+        {"path": "line", "start": 0.5, "velocity": [0.01, -0.02]},
+        {"path": "hold", "start": 0.0},
+    ],
+)
+def test_a_reference_path_at_many_times_is_each_time_alone(spec):
+    from asmc.sim.runner import reference_path
+
+    p0 = np.array([0.6, -0.1, 0.05, 3.1, 0.02, -1.2])
+    path = reference_path(spec, p0)
+    t = 0.02 * np.arange(700)
+    rows = path(t)
+    assert rows.shape == (700, 6)
+    assert np.array_equal(rows, np.array([path(float(x)) for x in t]))
+    assert path(0.0).shape == (6,)
+
+
 def _chain_ending_in_rpy(rpy):
     """A 7-joint chain (all axes z, zero offsets) whose tool is a fixed joint
     `<origin rpy=…>`: at q = 0 its rotation is URDF's rpy, as asmc's URDF

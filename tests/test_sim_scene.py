@@ -90,6 +90,26 @@ def test_the_filter_over_a_block_equals_the_filter_step_by_step():
     assert np.allclose(block.update_block(np.array(rows[1:])), expect, rtol=0, atol=1e-12)
 
 
+def test_a_bias_set_whole_reaches_the_block_filter_and_cannot_be_written_in_place():
+    """The block filter keeps (1 − decay) · bias for each block length; a
+    bias set whole (the only way: the array is read-only) is the one the
+    next block reads, as a sensor made with it from the same reading."""
+    scene = Scene.build(SceneConfig(preload=0.0017))
+    rows = np.repeat(scene.data.sensordata[None], 10, axis=0)
+    bias = np.array([0.3, -0.2, 0.5, 0.01, 0.0, -0.02])
+    late, made = ForceTorqueSensor(scene), ForceTorqueSensor(scene, bias=bias)
+    late.update_block(rows[:1])
+    made.update_block(rows[:1])
+    late.update_block(rows)  # a block with the old bias (0): its term kept
+    late.filtered = made.filtered.copy()  # both filters from the same state
+    late.bias = bias
+    assert np.array_equal(late.update_block(rows), made.update_block(rows))
+    with pytest.raises(ValueError):
+        late.bias[2] = 1.0
+    with pytest.raises(ValueError, match="bias: expected 6 values"):
+        late.bias = [1.0, 2.0]
+
+
 def test_the_filter_is_first_order_at_73_hz():
     """A unit step in the reading: 1 − exp(−2π·73 Hz·t) at the physics rate."""
     scene = Scene.build(SceneConfig(preload=0.0017))

@@ -138,3 +138,30 @@ def test_a_tare_in_the_air_finds_the_sensors_bias_while_the_arm_moves():
     assert np.abs(w).max() < 5e-3
     with pytest.raises(ValueError, match="window"):
         asmc.Tare(0)
+
+
+def test_a_rotation_reads_the_same_in_any_layout_and_names_its_first_bad_element():
+    """A 3 × 3 argument is read from numpy's array struct when it is a plain
+    C-contiguous float64 array, through numpy's API otherwise: the same
+    values either way, and the same element named when one is not finite
+    (the first in row-major order)."""
+    c, s = np.cos(0.3), np.sin(0.3)
+    r = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    big = np.zeros((6, 6))
+    big[::2, ::2] = r
+
+    class Sub(np.ndarray):
+        pass
+
+    layouts = {"plain": r, "fortran": np.asfortranarray(r), "strided": big[::2, ::2], "subclass": r.view(Sub)}
+    raw = np.array([1.0, -2.0, 3.0, 0.1, -0.2, 0.3])
+    out = {name: asmc.WrenchPipeline().update(raw, m) for name, m in layouts.items()}
+    for name, w in out.items():
+        assert np.array_equal(w, out["plain"]), name
+    bad = r.copy()
+    bad[2, 0] = bad[1, 2] = np.nan
+    for m in (bad, np.asfortranarray(bad)):
+        with pytest.raises(ValueError, match=r"base_from_tool\[1, 2\] is NaN"):
+            asmc.WrenchPipeline().update(raw, m)
+    with pytest.raises(ValueError, match="base_from_tool"):
+        asmc.WrenchPipeline().update(raw, np.eye(4))

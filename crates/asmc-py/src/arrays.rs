@@ -73,8 +73,19 @@ pub fn writable_data<'a, const L: usize>(obj: &'a Bound<'_, PyAny>) -> Option<&'
 /// The data of `obj` if it is exactly an `ndarray`, 1-D of length `L`,
 /// native float64, C-contiguous, aligned and with the `extra` flags: a
 /// pointer to its `L` values.
-#[allow(unsafe_code)] // reads of numpy's public array struct, see SAFETY below
 fn plain_data<const L: usize>(obj: &Bound<'_, PyAny>, extra: std::ffi::c_int) -> Option<*mut f64> {
+    plain_data_of_shape(obj, &[L], extra)
+}
+
+/// The data of `obj` if it is exactly an `ndarray` of shape `shape`,
+/// native float64, C-contiguous, aligned and with the `extra` flags: a
+/// pointer to its values, row-major.
+#[allow(unsafe_code)] // reads of numpy's public array struct, see SAFETY below
+fn plain_data_of_shape(
+    obj: &Bound<'_, PyAny>,
+    shape: &[usize],
+    extra: std::ffi::c_int,
+) -> Option<*mut f64> {
     use numpy::npyffi::{
         NPY_ARRAY_ALIGNED, NPY_ARRAY_C_CONTIGUOUS, NPY_TYPES, PyArray_CheckExact, PyArrayObject,
     };
@@ -87,7 +98,8 @@ fn plain_data<const L: usize>(obj: &Bound<'_, PyAny>, extra: std::ffi::c_int) ->
     // SAFETY: the GIL is held. The type is compared first, so the pointer
     // is read as a `PyArrayObject` only when the object is exactly an
     // ndarray; its `descr` and `dimensions` are valid for a live array,
-    // `dimensions` has `nd` = 1 entries, and `data` holds `L` aligned,
+    // `dimensions` has `nd` entries (compared with `shape`'s length before
+    // they are read), and `data` holds their product of aligned,
     // contiguous float64 values.
     unsafe {
         if PyArray_CheckExact(obj.py(), obj.as_ptr()) == 0 {
@@ -96,11 +108,18 @@ fn plain_data<const L: usize>(obj: &Bound<'_, PyAny>, extra: std::ffi::c_int) ->
         let a = &(*(obj.as_ptr() as *const PyArrayObject)).fields;
         let descr = &(*a.descr).fields;
         let byteorder = descr.byteorder as u8;
-        if a.nd != 1
-            || *a.dimensions != L as numpy::npyffi::npy_intp
+        if a.nd as usize != shape.len()
             || descr.type_num != NPY_TYPES::NPY_DOUBLE as std::ffi::c_int
             || !(byteorder == b'=' || byteorder == native)
             || a.flags & flags != flags
+        {
+            return None;
+        }
+        let dims = std::slice::from_raw_parts(a.dimensions, shape.len());
+        if dims
+            .iter()
+            .zip(shape)
+            .any(|(&d, &s)| d != s as numpy::npyffi::npy_intp)
         {
             return None;
         }
@@ -152,17 +171,39 @@ pub fn vector<const L: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<SV
 }
 
 /// A float64 array of shape `(R, C)` with finite values.
+#[allow(unsafe_code)] // one read of a plain array, see SAFETY below
 pub fn matrix<const R: usize, const C: usize>(
     obj: &Bound<'_, PyAny>,
     name: &str,
 ) -> PyResult<SMatrix<f64, R, C>> {
-    let (rows, cols, data) = matrix_any(obj, name)?;
-    if rows != R || cols != C {
-        return Err(PyValueError::new_err(format!(
-            "{name}: expected shape ({R}, {C}), got ({rows}, {cols})"
-        )));
+    // The common case (a plain C-contiguous array) read from numpy's array
+    // struct, without the numpy API's borrow tracking; anything else through it.
+    let m = match plain_data_of_shape(obj, &[R, C], 0) {
+        // SAFETY: `plain_data_of_shape`'s pointer holds R·C float64 values,
+        // row-major; they are copied before any Python code runs.
+        Some(data) => SMatrix::from_row_slice(unsafe { std::slice::from_raw_parts(data, R * C) }),
+        None => {
+            let (rows, cols, data) = matrix_any(obj, name)?;
+            if rows != R || cols != C {
+                return Err(PyValueError::new_err(format!(
+                    "{name}: expected shape ({R}, {C}), got ({rows}, {cols})"
+                )));
+            }
+            SMatrix::from_row_slice(&data)
+        }
+    };
+    // The first non-finite element in row-major order, as `matrix_any` names it.
+    for i in 0..R {
+        for j in 0..C {
+            if !m[(i, j)].is_finite() {
+                return Err(PyValueError::new_err(format!(
+                    "{name}[{i}, {j}] is {}: every element must be finite",
+                    m[(i, j)]
+                )));
+            }
+        }
     }
-    Ok(SMatrix::from_row_slice(&data))
+    Ok(m)
 }
 
 /// Any 2-D float64 array with finite values, as `(rows, cols, row-major data)`.

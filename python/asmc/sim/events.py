@@ -191,25 +191,49 @@ class Timeline:
 
     def poses(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Mocap positions (len(t) × nmocap × 3) and quaternions
-        (len(t) × nmocap × 4) at times `t`, the plate base first."""
-        p = {k: track(t) for k, track in self._plate.items()}
+        (len(t) × nmocap × 4) at times `t`, the plate base first.
+
+        Steps whose channels all hold the previous step's values share its
+        poses: they are computed once for each run of equal steps (most
+        steps of a scene: the plate and the obstacles move in ramps between
+        holds), the same floats as step by step."""
+        t = np.asarray(t, dtype=float)
+        plate = {k: track(t) for k, track in self._plate.items()}
+        obstacles = [{k: track(t) for k, track in path.items()} for path in self._obstacles]
+        values = np.stack([*plate.values(), *(v for o in obstacles for v in o.values())])
+        new = np.ones(len(t), dtype=bool)
+        new[1:] = np.any(values[:, 1:] != values[:, :-1], axis=0)
+        if new.all():
+            return self._poses(plate, obstacles)
+        pos, quat = self._poses(
+            {k: v[new] for k, v in plate.items()}, [{k: v[new] for k, v in o.items()} for o in obstacles]
+        )
+        runs = np.cumsum(new) - 1  # each step's run of equal steps
+        return pos[runs], quat[runs]
+
+    def _poses(self, p: dict[str, np.ndarray], obstacles: list[dict[str, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`poses` from the channels' values at each step."""
         origin = self.scene.plate_origin
         base_pos = origin + np.stack([p["x"], p["y"], p["z"]], axis=-1)
-        base_quat = quaternion(p["roll"], p["pitch"], np.zeros_like(t))
+        zero = np.zeros_like(p["x"])
+        base_quat = quaternion(p["roll"], p["pitch"], zero)
         pos = [base_pos]
         quat = [base_quat]
         top = self.scene.config.plate_size[2] / 2
-        for path in self._obstacles:
-            o = {k: track(t) for k, track in path.items()}
-            local = np.stack([o["x"], o["y"], np.full_like(t, top)], axis=-1)
+        for o in obstacles:
+            local = np.stack([o["x"], o["y"], np.full_like(zero, top)], axis=-1)
             here = base_pos + rotate(base_quat, local)
             present = o["present"][:, None] > 0.5
             pos.append(np.where(present, here, PARKED))
-            quat.append(multiply(base_quat, quaternion(np.zeros_like(t), np.zeros_like(t), o["yaw"])))
+            quat.append(multiply(base_quat, quaternion(zero, zero, o["yaw"])))
         return np.stack(pos, axis=1), np.stack(quat, axis=1)
 
     def controls(self, t0: float, steps: int) -> np.ndarray:
         """Control rows for :meth:`Scene.advance` for `steps` physics steps
         from `t0` (each step's mocap poses at its start)."""
-        t = t0 + self.scene.config.timestep * np.arange(steps)
+        return self.controls_at(t0 + self.scene.config.timestep * np.arange(steps))
+
+    def controls_at(self, t: np.ndarray) -> np.ndarray:
+        """Control rows for :meth:`Scene.advance` with the mocap poses at
+        the times `t` (s), one row each."""
         return self.scene.mocap_controls(*self.poses(t))

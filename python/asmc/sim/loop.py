@@ -139,11 +139,12 @@ class Delay:
         if lag < 0 or hold < 1:
             raise ValueError(f"lag {lag} must be ≥ 0 and hold {hold} ≥ 1")
         self.lag, self.hold = lag, hold
-        # A ring of the last lag + hold steps (enough for any read): step s
-        # at row s mod capacity, allocated at the first push.
+        # The last lag + hold steps (enough for any read), oldest first: the
+        # newest step at the last row, allocated at the first push.
         self._capacity = lag + hold
-        self._ring: np.ndarray | None = None
+        self._window: np.ndarray | None = None
         self._newest = -1  # index of the newest step pushed
+        self._age, self._row = 0, 0  # what `age` and `read` give, set at each push
 
     @property
     def exact(self) -> bool:
@@ -153,33 +154,31 @@ class Delay:
     def age(self) -> int:
         """How many steps old the value :meth:`read` gives is (0 before any
         push, and when exact)."""
-        if self._ring is None:
-            return 0
-        return self._newest - max((self._newest - self.lag) // self.hold * self.hold, 0)
+        return self._age
 
     def push(self, rows: np.ndarray) -> None:
         """The values of the steps just run, oldest first (steps × width)."""
-        rows = np.asarray(rows)
         n, cap = len(rows), self._capacity
-        if self._ring is None:
-            self._ring = np.empty((cap, rows.shape[1]))
-        keep = rows[-cap:]  # older rows can never be read again
-        first = (self._newest + 1 + n - len(keep)) % cap
-        split = min(len(keep), cap - first)
-        self._ring[first : first + split] = keep[:split]
-        self._ring[: len(keep) - split] = keep[split:]
+        if self._window is None:
+            self._window = np.empty((cap, np.shape(rows)[1]))
+        if n >= cap:  # the block reaches back further than any read
+            self._window[:] = rows[n - cap :]
+        else:
+            self._window[: cap - n] = self._window[n:]
+            self._window[cap - n :] = rows
         self._newest += n
+        # The newest sample at least `lag` steps old; it is never older than
+        # the window (lag + hold steps), and before the history reaches back
+        # that far the first step stands in.
+        sample = max((self._newest - self.lag) // self.hold * self.hold, 0)
+        self._age, self._row = self._newest - sample, cap - 1 - self._newest + sample
 
     def read(self) -> np.ndarray:
         """The value the controller sees now (a view, valid until the next
         :meth:`push`)."""
-        if self._ring is None:
+        if self._window is None:
             raise ValueError("Delay.read before any push")
-        # The newest sample at least `lag` steps old; it is never older than
-        # the ring (lag + hold steps), and before the history reaches back
-        # that far the first step stands in.
-        sample = max((self._newest - self.lag) // self.hold * self.hold, 0)
-        return self._ring[sample % self._capacity]
+        return self._window[self._row]
 
 
 class CommandQueue:
@@ -194,11 +193,13 @@ class CommandQueue:
         self._acting = np.zeros(width)
         self._step = 0  # the first physics step of the coming tick
 
-    def rows(self, command: np.ndarray) -> np.ndarray:
+    def rows(self, command: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """`command`, sent now, and the physics steps of the coming tick:
-        the command acting at each (steps × width)."""
-        self._pending.append((self._step + self.latency, np.asarray(command, dtype=float).copy()))
-        out = np.empty((self.steps, len(self._acting)))
+        the command acting at each (steps × width), written to `out` if
+        given (e.g. the control rows' command columns)."""
+        self._pending.append((self._step + self.latency, np.array(command, dtype=float)))
+        if out is None:
+            out = np.empty((self.steps, len(self._acting)))
         start = 0  # rows before it are written
         while self._pending and self._pending[0][0] < self._step + self.steps:
             at, acting = self._pending.popleft()
@@ -231,14 +232,19 @@ class Loop:
     ):
         c, dt = config, scene.config.timestep
         c.validate(dt)
-        self.scene, self.config, self.steps = scene, config, steps
+        self.scene, self.config, self.steps, self._dt = scene, config, steps, dt
+        self._q, self._qd, self._dof = scene.state_q, scene.state_qd, scene.dof
         self.commands = CommandQueue(to_steps(c.command_latency, dt), steps, scene.dof)
         hold = to_steps(1.0 / c.state_rate_hz, dt) if c.state_rate_hz > 0 else 1
         self.joints = Delay(to_steps(c.state_latency, dt), max(hold, 1))
         self.wrenches = Delay(to_steps(c.sensor_latency, dt))
+        # The full physics state after each step (its joints at the scene's
+        # `state_q`, `state_qd`), the joint Delay's rows.
         self.state_rows = None if self.joints.exact else np.empty((steps, scene.state_size))
         if self.state_rows is not None:
-            self.joints.push(np.concatenate([scene.q, scene.qd])[None])
+            start = np.zeros((1, scene.state_size))
+            start[0, scene.state_q], start[0, scene.state_qd] = scene.q, scene.qd
+            self.joints.push(start)
         self.filtered = None if self.wrenches.exact else np.empty((steps, 6))
         if self.filtered is not None:
             self.wrenches.push(wrench[None])
@@ -288,18 +294,17 @@ class Loop:
         (:meth:`velocity_command`)."""
         if not self.integrated:
             driver.hold(qd)
-        dt = self.scene.config.timestep
-        return driver.tick(
-            q, qd, wrench, reference, state_age=self.joints.age() * dt, wrench_age=self.wrenches.age() * dt
-        )
+        dt = self._dt
+        return driver.tick(q, qd, wrench, reference, self.joints.age() * dt, self.wrenches.age() * dt)
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
-        """q, q̇ as the controller reads them now."""
+        """q, q̇ as the controller reads them now: with a state latency or
+        sampling, views into the loop's history, valid until the next
+        :meth:`advance` (copy them to keep them)."""
         if self.state_rows is None:
             return self.scene.q, self.scene.qd
         row = self.joints.read()
-        n = self.scene.dof
-        return row[:n].copy(), row[n:].copy()
+        return row[self._q], row[self._qd]
 
     def advance(
         self,
@@ -311,11 +316,13 @@ class Loop:
     ) -> np.ndarray:
         """One tick of physics with `command` sent now; the wrench the
         controller reads at the next tick."""
-        acting = self.commands.rows(command) if self.commands.latency else command
-        self.scene.advance(acting, controls, sd, self.state_rows)
+        if self.commands.latency:
+            self.commands.rows(command, out=controls[:, : self._dof])
+            self.scene.advance(None, controls, sd, self.state_rows)
+        else:
+            self.scene.advance(command, controls, sd, self.state_rows)
         if self.state_rows is not None:
-            rows = self.state_rows
-            self.joints.push(np.concatenate([rows[:, self.scene.state_q], rows[:, self.scene.state_qd]], axis=1))
+            self.joints.push(self.state_rows)
         w = sensor.update_block(sd, raw, self.filtered)
         if self.filtered is None:
             return w

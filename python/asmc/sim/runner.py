@@ -38,33 +38,39 @@ SETTLE_STEPS = 50
 TARE_CLEARANCE = 0.1
 TARE_SETTLE_TICKS = 15
 TARE_TICKS = 25
-#: Ticks of mocap controls computed at once.
-CHUNK_TICKS = 250
+#: The scene's step times count from the start of each block of this many
+#: ticks (block start + k · timestep: how they are rounded).
+TIME_BLOCK_TICKS = 250
+#: Ticks of mocap controls, springs and reference computed at once (whole
+#: time blocks).
+CHUNK_TICKS = 10 * TIME_BLOCK_TICKS
 #: Ticks between two `/scene` messages.
 SCENE_EVERY = 5
 
 
-def circle(t: float, p0: np.ndarray, radius: float = 0.08, period: float = 10.0) -> np.ndarray:
+def circle(t: float | np.ndarray, p0: np.ndarray, radius: float = 0.08, period: float = 10.0) -> np.ndarray:
     """The paper's path: a circle of `radius` (m) in the base xy plane,
     `period` (s) per turn, starting at the pose `p0` (its centre `radius`
-    behind p0 along −x); z, α, β, γ held at p0's."""
-    a = 2 * np.pi * t / period
-    p = p0.copy()
-    p[0] += radius * (np.cos(a) - 1.0)
-    p[1] += radius * np.sin(a)
+    behind p0 along −x); z, α, β, γ held at p0's. At an array of times,
+    one row per time (each the same floats as at that time alone)."""
+    a = 2 * np.pi * np.asarray(t, dtype=float) / period
+    p = np.array(np.broadcast_to(p0, a.shape + p0.shape))
+    p[..., 0] += radius * (np.cos(a) - 1.0)
+    p[..., 1] += radius * np.sin(a)
     return p
 
 
-def reference_path(spec: dict[str, Any], p0: np.ndarray) -> Callable[[float], np.ndarray]:
-    """The scenario's `[reference]` as a function of time."""
+def reference_path(spec: dict[str, Any], p0: np.ndarray) -> Callable[[Any], np.ndarray]:
+    """The scenario's `[reference]` as a function of time: at a time the
+    pose (6,), at an array of times one pose per row."""
     start = float(spec["start"])
     if spec["path"] == "hold":
-        return lambda t: p0
+        return lambda t: p0 if np.ndim(t) == 0 else np.array(np.broadcast_to(p0, np.shape(t) + p0.shape))
     if spec["path"] == "line":
         v = np.array([*map(float, spec["velocity"]), 0.0, 0.0, 0.0, 0.0])
-        return lambda t: p0 + v * max(t - start, 0.0)
+        return lambda t: p0 + v * np.maximum(np.asarray(t, dtype=float) - start, 0.0)[..., None]
     radius, period = float(spec["radius"]), float(spec["period"])
-    return lambda t: circle(max(t - start, 0.0), p0, radius, period)
+    return lambda t: circle(np.maximum(np.asarray(t, dtype=float) - start, 0.0), p0, radius, period)
 
 
 @dataclass
@@ -163,6 +169,7 @@ def run(
     table = asmc.DiagnosticsTable(max(ticks, 1))  # each tick's diagnostics, into `tr` after the run
     normals = np.zeros((ticks, 3))  # the plate's normal at each tick, for `Traces.tilt`
     faulty = FaultySensor(list(parts.faults))
+    has_faults = bool(faulty)
     if ticks:
         truth[0] = first_truth
     rec = None
@@ -172,6 +179,9 @@ def run(
         meta = metadata_of(s, cfg, limits) | {"friction_json": json.dumps(scene.contact_friction())}
         rec = asmc.Recorder(str(mcap_path), meta, chain=chain)
     events = _events(s, parts)
+    next_event = events[0][0] if events else np.inf
+    boxes = _boxes(scene)
+    targets = (limits.fz_ref, limits.fx_max, limits.fy_max)
     springs = None  # the plate's stiffness last set
     plate_normal = scene.plate_normal_view()
     done = 0
@@ -181,14 +191,18 @@ def run(
         for tick in range(ticks):
             t = tick * ts
             if tick % CHUNK_TICKS == 0:
-                rows = timeline.controls(t, min(CHUNK_TICKS, ticks - tick) * steps)
-                normal, tilt = timeline.stiffness(t + ts * np.arange(CHUNK_TICKS))
-            if timeline.varies_stiffness and (now := (normal[tick % CHUNK_TICKS], tilt[tick % CHUNK_TICKS])) != springs:
+                n = min(CHUNK_TICKS, ticks - tick)
+                rows = timeline.controls_at(block_times(tick, n, ts, steps, scene.config.timestep))
+                normal, tilt = timeline.stiffness(block_times(tick, n, ts, 1, ts))
+                stiffness = list(zip(normal.tolist(), tilt.tolist(), strict=True))  # each tick's (normal, tilt)
+                chunk = tr.reference[tick : tick + n]
+                chunk[:] = reference(ts * np.arange(tick, tick + n))
+            if timeline.varies_stiffness and (now := stiffness[tick % CHUNK_TICKS]) != springs:
                 scene.set_plate_stiffness(*now)
                 springs = now
             q, qd = loop.state()
-            p_ref = reference(t)
-            if faulty:
+            p_ref = chunk[tick % CHUNK_TICKS]
+            if has_faults:
                 w = faulty.read(t, w)  # what the controller reads (the physics is untouched)
             command, diag = loop.drive(driver, q, qd, w, p_ref)
             if diag is None:  # a refused tick (a NaN input among them): the arm stops
@@ -199,20 +213,20 @@ def run(
                 break
             if rec:
                 rec.record(t, diag, command)
-                while events and events[0][0] <= t:
+                while t >= next_event:
                     rec.log(t, "info", events.pop(0)[1])
+                    next_event = events[0][0] if events else np.inf
                 if tick % SCENE_EVERY == 0:
-                    rec.scene(t, _boxes(scene))
-                    rec.targets(t, limits.fz_ref, limits.fx_max, limits.fy_max)
+                    rec.scene(t, boxes())
+                    rec.targets(t, *targets)
             table.push(diag)  # the wrench (what the controller read: the pipeline's), pose, σ, φ, …
-            tr.reference[tick] = p_ref
             commands[tick] = command
             normals[tick] = plate_normal  # the tilt is computed once, after the run
             done = tick + 1
             k = (tick % CHUNK_TICKS) * steps
             w = loop.advance(command, rows[k : k + steps], sd, sensor, raw)
             if tick + 1 < ticks:
-                truth[tick + 1] = sensor.convert(sd[-1])
+                sensor.convert(sd[-1], out=truth[tick + 1])
             if rec and raw is not None:
                 rec.raw_wrenches(t + scene.config.timestep, scene.config.timestep, raw)
             if progress and (tick + 1) % every == 0:
@@ -235,6 +249,18 @@ def run(
         result.metrics_path.write_text(json.dumps(result.metrics(), indent=2) + "\n")
         write_layout(mcap_path.with_suffix(".layout.json"))
     return result
+
+
+def block_times(first: int, ticks: int, ts: float, per_tick: int, dt: float) -> np.ndarray:
+    """The times of `per_tick` steps of `dt` s in each of `ticks` ticks
+    (period `ts`) from tick `first` (a multiple of
+    :data:`TIME_BLOCK_TICKS`), each counted from the start of its time
+    block: ``block start + k dt``."""
+    blocks = [
+        start * ts + dt * np.arange(min(TIME_BLOCK_TICKS, first + ticks - start) * per_tick)
+        for start in range(first, first + ticks, TIME_BLOCK_TICKS)
+    ]
+    return np.concatenate(blocks)
 
 
 def _fill(tr: Traces, table: asmc.DiagnosticsTable) -> None:
@@ -322,17 +348,23 @@ _PLATE_RGBA = (0.6, 0.7, 0.9, 0.6)
 _OBSTACLE_RGBA = (0.9, 0.5, 0.2, 0.8)
 
 
-def _boxes(scene: Scene) -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray, tuple[float, float, float, float]]]:
-    """`/scene` boxes: the plate and the obstacles that are in."""
+def _boxes(
+    scene: Scene,
+) -> Callable[[], list[tuple[str, np.ndarray, np.ndarray, np.ndarray, tuple[float, float, float, float]]]]:
+    """A function giving the `/scene` boxes now: the plate and the
+    obstacles that are in (their geoms looked up once)."""
     m, d = scene.model, scene.data
-    out = []
-    for name, rgba in (
-        ("plate", _PLATE_RGBA),
-        *((f"obstacle{i}", _OBSTACLE_RGBA) for i in range(len(scene.config.obstacles))),
-    ):
-        g = m.geom(name).id
-        pos = d.geom_xpos[g]
-        if pos[2] < -1.0:  # parked
-            continue
-        out.append((name, pos.copy(), d.geom_xmat[g].reshape(3, 3).copy(), 2 * m.geom_size[g], rgba))
-    return out
+    geoms = [
+        (name, m.geom(name).id, rgba)
+        for name, rgba in (
+            ("plate", _PLATE_RGBA),
+            *((f"obstacle{i}", _OBSTACLE_RGBA) for i in range(len(scene.config.obstacles))),
+        )
+    ]
+    # Views of each geom's pose in MuJoCo's data, made once (they follow the physics).
+    views = [(name, d.geom_xpos[g], d.geom_xmat[g].reshape(3, 3), 2 * m.geom_size[g], rgba) for name, g, rgba in geoms]
+
+    def boxes() -> list[tuple[str, np.ndarray, np.ndarray, np.ndarray, tuple[float, float, float, float]]]:
+        return [box for box in views if not box[1][2] < -1.0]  # those not parked
+
+    return boxes

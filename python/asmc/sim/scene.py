@@ -213,11 +213,16 @@ class Scene:
             int(m.body_mocapid[m.body(f"obstacle{i}_handle").id]) for i in range(len(self.config.obstacles))
         ]
         self.plate_origin = m.body_pos[m.body("plate_base").id].copy()
-        self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self._spec = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)  # an int: the binding converts an enum each call
         self._control_spec = int(
             mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_MOCAP_POS | mujoco.mjtState.mjSTATE_MOCAP_QUAT
         )
         self._state0 = np.empty((1, mujoco.mj_stateSize(m, self._spec)))
+        # Views made once for each tick's rollout call (the data's buffers
+        # stay where they are for its life).
+        self._state0_row = self._state0[0]
+        self._warmstart = self.data.qacc_warmstart[None]
+        self._batch = [m], [self.data]  # the rollout's one model and its data
         #: Length of a full-physics state row (:meth:`advance`'s `state`), and
         #: where the arm's joints sit in one (time first).
         self.state_size = self._state0.shape[1]
@@ -268,27 +273,32 @@ class Scene:
         return rows
 
     def advance(
-        self, qd_command: np.ndarray, controls: np.ndarray, sensordata: np.ndarray, state: np.ndarray | None = None
+        self,
+        qd_command: np.ndarray | None,
+        controls: np.ndarray,
+        sensordata: np.ndarray,
+        state: np.ndarray | None = None,
     ) -> None:
         """``len(controls)`` physics steps in one call into MuJoCo: joint
         velocity commands `qd_command` throughout (dof) or per step (steps ×
-        dof), mocap poses per step from `controls` (rows from
-        :meth:`mocap_controls`; their first ``nu`` columns are overwritten).
+        dof; None: the rows' first ``dof`` columns hold them already), mocap
+        poses per step from `controls` (rows from :meth:`mocap_controls`;
+        their first ``dof`` columns are overwritten).
         Every step's sensor data goes to `sensordata` (steps ×
         nsensordata) and, if given, the full physics state after each step
         to `state` (its joints at :attr:`state_q`, :attr:`state_qd`)."""
         m, d = self.model, self.data
-        controls[:, : self.dof] = qd_command
-        mujoco.mj_getState(m, d, self._state0[0], self._spec)
+        if qd_command is not None:
+            controls[:, : self.dof] = qd_command
+        mujoco.mj_getState(m, d, self._state0_row, self._spec)
         self._rollout.rollout(
-            [m],
-            [d],
+            *self._batch,
             self._state0,
             controls[None],
             control_spec=self._control_spec,
             skip_checks=True,
             nstep=controls.shape[0],
-            initial_warmstart=d.qacc_warmstart[None],
+            initial_warmstart=self._warmstart,
             state=None if state is None else state[None],
             sensordata=sensordata[None],
         )

@@ -104,9 +104,8 @@ class ForceTorqueSensor:
         self.dt = scene.config.timestep
         self.alpha = 1.0 - np.exp(-2 * np.pi * cutoff_hz * self.dt)
         self.noise = noise
-        self.bias = np.zeros(6) if bias is None else np.asarray(bias, dtype=float)
-        if self.bias.shape != (6,):
-            raise ValueError(f"bias: expected 6 values, got shape {self.bias.shape}")
+        self._weights: dict[int, tuple[float, np.ndarray]] = {}
+        self.bias = np.zeros(6) if bias is None else bias
         self.drift = np.zeros(6) if drift is None else drift
         #: Time since the sensor started, s (its drift's clock).
         self.time = 0.0
@@ -114,8 +113,19 @@ class ForceTorqueSensor:
         self.filtered: np.ndarray | None = None
         self._truth = _sensor_map(scene)
         self._map = self._truth if frame == "tool" else np.hstack([-np.eye(6), np.zeros((6, 3))])
-        self._weights: dict[int, tuple[float, np.ndarray]] = {}
+        self._truth_t, self._map_t = self._truth.T, self._map.T  # the views each product takes
         self._step_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+
+    @property
+    def bias(self) -> np.ndarray:
+        """The reading's bias (6 values, read-only: set it whole)."""
+        return self._bias
+
+    @bias.setter
+    def bias(self, value) -> None:
+        self._bias = _read_only_six(value, "bias")  # so that the block filter's bias terms stay true to it
+        # For a block of n steps: its decay, weights and (1 − decay) · bias.
+        self._bias_terms: dict[int, tuple[float, np.ndarray, np.ndarray]] = {}
 
     @property
     def drift(self) -> np.ndarray:
@@ -124,17 +134,15 @@ class ForceTorqueSensor:
 
     @drift.setter
     def drift(self, value) -> None:
-        v = np.array(value, dtype=float)
-        if v.shape != (6,):
-            raise ValueError(f"drift: expected 6 values, got shape {v.shape}")
-        v.flags.writeable = False  # so that `_drifting` stays true to it
+        v = _read_only_six(value, "drift")  # so that `_drifting` stays true to it
         self._drift, self._drifting = v, bool(v.any())
 
-    def convert(self, sensordata: np.ndarray) -> np.ndarray:
+    def convert(self, sensordata: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """The ground truth: the environment's wrench on the tool (rows × 6,
         library convention, tool axes about the tip, no bias, noise or
-        filter) from rows of MuJoCo sensor data, whatever `frame`."""
-        return sensordata[..., :9] @ self._truth.T
+        filter) from rows of MuJoCo sensor data, whatever `frame`; written
+        to `out` if given."""
+        return np.matmul(sensordata[..., :9], self._truth_t, out=out)
 
     def raw(self) -> np.ndarray:
         """The environment's wrench on the tool now, tool axes, about the tip."""
@@ -160,12 +168,16 @@ class ForceTorqueSensor:
             # sensor data before the (linear) map, one small product (the
             # weights sum to 1 − decay). Without drift its term is +0 and
             # left out (the sum is the same float).
-            decay, weights = self._block_weights(n)
-            mapped = (weights @ sensordata[:, :9]) @ self._map.T
-            filtered = decay * self.filtered + mapped + (1 - decay) * self.bias
+            if (block := self._bias_terms.get(n)) is None:
+                decay, weights = self._block_weights(n)
+                block = self._bias_terms[n] = (decay, weights, (1 - decay) * self._bias)
+            decay, weights, bias_term = block
+            rows = sensordata if sensordata.shape[1] == 9 else sensordata[:, :9]
+            mapped = (weights @ rows) @ self._map_t
+            filtered = decay * self.filtered + mapped + bias_term
             self.filtered = filtered if t_end is None else filtered + (weights @ t_end) * self.drift
             return self.filtered
-        w = sensordata[..., :9] @ self._map.T + self.bias
+        w = sensordata[..., :9] @ self._map_t + self.bias
         if t_end is not None:
             w += t_end[:, None] * self.drift
         if self.noise > 0:
@@ -205,6 +217,15 @@ class ForceTorqueSensor:
             a = self.alpha
             self._weights[n] = ((1 - a) ** n, a * (1 - a) ** np.arange(n - 1, -1, -1))
         return self._weights[n]
+
+
+def _read_only_six(value, name: str) -> np.ndarray:
+    """`value` as a read-only copy of 6 floats; ValueError naming `name`."""
+    v = np.array(value, dtype=float)
+    if v.shape != (6,):
+        raise ValueError(f"{name}: expected 6 values, got shape {v.shape}")
+    v.flags.writeable = False
+    return v
 
 
 def _sensor_map(scene: Scene) -> np.ndarray:
