@@ -123,9 +123,9 @@ class ForceTorqueSensor:
 
     @bias.setter
     def bias(self, value) -> None:
-        self._bias = _read_only_six(value, "bias")  # so that the block filter's bias terms stay true to it
+        self._bias = _read_only_six(value, "bias")  # so that the kept blocks stay true to it
         # For a block of n steps: its decay, weights and (1 − decay) · bias.
-        self._bias_terms: dict[int, tuple[float, np.ndarray, np.ndarray]] = {}
+        self._blocks: dict[int, tuple[float, np.ndarray, np.ndarray]] = {}
 
     @property
     def drift(self) -> np.ndarray:
@@ -168,9 +168,9 @@ class ForceTorqueSensor:
             # sensor data before the (linear) map, one small product (the
             # weights sum to 1 − decay). Without drift its term is +0 and
             # left out (the sum is the same float).
-            if (block := self._bias_terms.get(n)) is None:
+            if (block := self._blocks.get(n)) is None:
                 decay, weights = self._block_weights(n)
-                block = self._bias_terms[n] = (decay, weights, (1 - decay) * self._bias)
+                block = self._blocks[n] = (decay, weights, (1 - decay) * self._bias)
             decay, weights, bias_term = block
             rows = sensordata if sensordata.shape[1] == 9 else sensordata[:, :9]
             mapped = (weights @ rows) @ self._map_t
