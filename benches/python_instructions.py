@@ -1,8 +1,8 @@
 """Instructions per tick from Python, by callgrind: repeatable where wall
 times on a shared machine are not (docs/performance-notes.md).
 
-    python3 benches/python_instructions.py            # all three
-    python3 benches/python_instructions.py step       # or one: step, recorded, dynamic
+    python3 benches/python_instructions.py            # all four
+    python3 benches/python_instructions.py step       # or one: step, recorded, dynamic, loop
 
 - ``step``: one ``qdd, d = ctl.step(q, qd, f, p)`` of the in-contact Sawyer
   tick (the calling thread);
@@ -13,7 +13,14 @@ times on a shared machine are not (docs/performance-notes.md).
   MuJoCo replaying the run's commands (``benches/sim_speed.py``'s
   ``bare``): the ratio of the simulation's thread to it is issue 25's
   wall-time goal (≤ 1.15 with the log) counted in instructions, which
-  repeat where this host's wall times move by a third.
+  repeat where this host's wall times move by a third. These counts are
+  the whole process's, so the run's include what it does with each tick
+  after its loop (the metrics, the traces);
+- ``loop``: the same ratio over the loops alone, the part of each run that
+  ``benches/sim_speed.py`` times: callgrind collects between each loop's
+  first and second clock read (``runner.run``'s and ``sim_speed.bare``'s
+  ``time.perf_counter``), with a two-line helper compiled by the system's
+  ``cc`` against valgrind's ``callgrind.h``.
 
 Each is the difference of two runs of different length over the extra
 ticks, so set-up cancels. Needs valgrind; runs the installed asmc in child
@@ -49,14 +56,33 @@ if kind in ("step", "recorded"):
                     record(0.02 * k, d, qd)
         loop()
 else:
-    from asmc.sim import Scenario, run
-    log = kind == "dynamic-log"
+    import time
+    from asmc.sim import Scenario, run, runner
+    import sim_speed
+
+    class Toggled:  # collects between the loop's two clock reads (its start and its end)
+        reads = 0
+
+        @staticmethod
+        def perf_counter():
+            Toggled.reads += 1
+            if Toggled.reads <= 2:
+                ctypes.CDLL(sys.argv[3]).toggle()
+            return time.perf_counter()
+
+    if kind.startswith("loop"):
+        import ctypes
+        (runner if kind == "loop-log" else sim_speed).time = Toggled
+    log = kind in ("dynamic-log", "loop-log")
     s = Scenario.load("dynamic", {{"duration": 0.02 * ticks}})
     r = run(s, record=tempfile.mktemp(suffix=".mcap") if log else None)
-    if kind == "bare":  # the run, then its commands replayed in bare MuJoCo
-        import sim_speed
+    if kind in ("bare", "loop-bare"):  # the run, then its commands replayed in bare MuJoCo
         sim_speed.bare(s, r.traces.command)
 """
+
+#: Turns callgrind's collection on or off (the ``loop`` kinds), compiled
+#: with the system's C compiler against valgrind's header.
+TOGGLE = "#include <valgrind/callgrind.h>\nvoid toggle(void) { CALLGRIND_TOGGLE_COLLECT; }\n"
 
 
 def counts(kind: str, ticks: int) -> dict[str, int]:
@@ -66,17 +92,23 @@ def counts(kind: str, ticks: int) -> dict[str, int]:
         script = Path(tmp) / "child.py"
         script.write_text(CHILD.format(benches=str(ROOT / "benches"), tests=str(ROOT / "tests")))
         env = os.environ | {"PYTHONHASHSEED": "0", "OPENBLAS_NUM_THREADS": "1"}
+        toggle = Path(tmp) / "libtoggle.so"
+        if kind.startswith("loop"):
+            (Path(tmp) / "toggle.c").write_text(TOGGLE)
+            subprocess.run(["cc", "-O2", "-shared", "-fPIC", "-o", toggle, Path(tmp) / "toggle.c"], check=True)
         subprocess.run(
             [
                 "valgrind",
                 "--tool=callgrind",
                 "--trace-children=yes",
                 "--separate-threads=yes",
+                *(["--collect-atstart=no"] if kind.startswith("loop") else []),
                 f"--callgrind-out-file={tmp}/cg.%p",
                 sys.executable,
                 str(script),
                 kind,
                 str(ticks),
+                str(toggle),
             ],
             env=env,
             check=True,
@@ -96,7 +128,8 @@ def counts(kind: str, ticks: int) -> dict[str, int]:
                 text=True,
                 check=True,
             ).stdout
-            total = int(re.search(r"([\d,]+)\s+\(?.*PROGRAM TOTALS", text).group(1).replace(",", ""))
+            found = re.search(r"([\d,]+)\s+\(?.*PROGRAM TOTALS", text)  # none where nothing was collected
+            total = int(found.group(1).replace(",", "")) if found else 0
             step = [int(m.group(1).replace(",", "")) for m in re.finditer(r"^\s*([\d,]+)\s+\S*:mj_step \[", text, re.M)]
             out["all"] += total
             out["mj_step"] += max(step, default=0)
@@ -113,7 +146,7 @@ def per_tick(kind: str, short: int, long: int) -> dict[str, float]:
 
 
 def main() -> None:
-    which = sys.argv[1:] or ["step", "recorded", "dynamic"]
+    which = sys.argv[1:] or ["step", "recorded", "dynamic", "loop"]
     if "step" in which:
         t = per_tick("step", 1000, 4000)
         print(f"qdd, d = step(...):              {t['main']:9,.0f} instructions a tick (calling thread)")
@@ -144,6 +177,13 @@ def main() -> None:
                 f"  {kind} / bare: the simulation's thread {t['main'] / bare['main']:.3f},"
                 f" all threads {t['all'] / bare['main']:.3f}"
             )
+    if "loop" in which:
+        run_, bare_ = per_tick("loop-log", 1000, 2000), per_tick("loop-bare", 1000, 2000)
+        print(
+            f"the loops alone (what sim_speed.py times): a recorded tick {run_['main']:,.0f} instructions"
+            f" (inside mj_step {run_['mj_step']:,.0f}), bare MuJoCo's {bare_['main']:,.0f}"
+            f" (inside mj_step {bare_['mj_step']:,.0f}); ratio {run_['main'] / bare_['main']:.3f}"
+        )
 
 
 if __name__ == "__main__":

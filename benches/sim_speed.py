@@ -24,8 +24,8 @@ import time
 
 import mujoco
 import numpy as np
-from mujoco import rollout as mj_rollout
 
+from asmc.sim import scene as scene_module
 from asmc.sim.runner import SETTLE_STEPS, run
 from asmc.sim.scenario import Scenario
 
@@ -52,27 +52,34 @@ def bare(s: Scenario, commands: np.ndarray) -> float:
 
 
 class PhysicsClock:
-    """Seconds spent inside MuJoCo's rollout calls while it is installed."""
+    """Seconds spent inside MuJoCo's rollout calls of the scenes built while
+    it is installed (it wraps the call :func:`asmc.sim.scene.rollout_call`
+    gives each scene)."""
 
     def __init__(self):
         self.seconds = 0.0
-        self._rollout = mj_rollout.Rollout.rollout
+        self._rollout_call = scene_module.rollout_call
 
     def __enter__(self):
-        clock, inner = self, self._rollout
+        clock, make = self, self._rollout_call
 
-        def timed(*args, **kwargs):
-            start = time.perf_counter()
-            try:
-                return inner(*args, **kwargs)
-            finally:
-                clock.seconds += time.perf_counter() - start
+        def timed_call(*args):
+            call = make(*args)
 
-        mj_rollout.Rollout.rollout = timed
+            def timed(*args):
+                start = time.perf_counter()
+                try:
+                    return call(*args)
+                finally:
+                    clock.seconds += time.perf_counter() - start
+
+            return timed
+
+        scene_module.rollout_call = timed_call
         return self
 
     def __exit__(self, *exc):
-        mj_rollout.Rollout.rollout = self._rollout
+        scene_module.rollout_call = self._rollout_call
 
 
 def main() -> None:

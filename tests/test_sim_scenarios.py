@@ -187,6 +187,35 @@ def test_poses_shared_by_steps_at_rest_are_the_floats_of_each_step_alone():
             assert np.array_equal(got, each) and np.array_equal(np.signbit(got), np.signbit(each)), t0
 
 
+def test_by_runs_computes_each_run_of_held_steps_once_and_tells_minus_zero_from_zero():
+    """`by_runs` gives what `f` gives step by step, every float: runs of
+    equal inputs are computed once (fewer steps reach `f`), nested inputs
+    and outputs keep their structure, and −0.0 after 0.0 is a new step
+    (1/x tells them apart)."""
+    from asmc.sim.events import by_runs
+
+    seen = []
+
+    def f(a, parts):
+        seen.append(len(a))
+        return 1.0 / a, {"sum": parts["x"] + a[:, None], "list": [parts["y"] * 2.0]}
+
+    a = np.array([1.0, 1.0, 1.0, 0.0, -0.0, -0.0, 2.0, 2.0])
+    parts = {"x": np.tile([[0.5, -1.0, 3.0]], (8, 1)), "y": np.array([4.0, 4.0, 4.0, 4.0, 4.0, 5.0, 5.0, 5.0])}
+    with np.errstate(divide="ignore"):
+        inverse, rest = by_runs(f, a, parts)
+        expect_inverse, expect_rest = f(a, parts)
+    assert seen == [5, 8]  # runs: 1.0, 0.0, −0.0 (y 4), −0.0 (y 5), 2.0
+    assert inverse.tobytes() == expect_inverse.tobytes() and list(inverse[3:5]) == [np.inf, -np.inf]
+    assert rest["sum"].tobytes() == expect_rest["sum"].tobytes()
+    assert rest["list"][0].tobytes() == expect_rest["list"][0].tobytes() and isinstance(rest["list"], list)
+    seen.clear()
+    by_runs(f, np.arange(1.0, 5.0), {"x": np.zeros((4, 3)), "y": np.zeros(4)})
+    assert seen == [4]  # every step new: `f` sees them all at once
+    inverse, rest = by_runs(f, np.empty(0), {"x": np.empty((0, 3)), "y": np.empty(0)})
+    assert inverse.shape == (0,) and rest["sum"].shape == (0, 3)  # no steps
+
+
 def test_block_times_count_each_block_from_its_own_start():
     """The runner computes the scene's controls for many ticks at once, with
     each step's time as it was rounded when each block of

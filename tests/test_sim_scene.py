@@ -110,6 +110,29 @@ def test_a_bias_set_whole_reaches_the_block_filter_and_cannot_be_written_in_plac
         late.bias = [1.0, 2.0]
 
 
+def test_the_ground_truth_is_the_same_float_for_one_row_many_rows_and_any_layout():
+    """`convert` takes ndarray.dot for one row or a matrix (less overhead
+    than matmul) and matmul otherwise: the same product, every float, for
+    a row, rows, a strided view, a stack of blocks and an output that is
+    not contiguous."""
+    scene = Scene.build(SceneConfig(preload=0.0017))
+    sensor = ForceTorqueSensor(scene)
+    rng = np.random.default_rng(3)
+    rows = rng.normal(size=(40, 12)) * 10.0 ** rng.uniform(-3, 3, size=(40, 12))
+    truth_t = sensor._truth_t
+    for data in (rows[7, :9], rows[:, :9], rows, rows[::3], rows[:30].reshape(3, 10, 12)):
+        expect = np.matmul(data[..., :9], truth_t)
+        assert sensor.convert(data).tobytes() == expect.tobytes()
+        out = np.empty(expect.shape)
+        assert sensor.convert(data, out=out) is out and out.tobytes() == expect.tobytes()
+    strided = np.empty((2 * len(rows), 6))[::2]
+    sensor.convert(rows, out=strided)
+    assert np.array_equal(strided, np.matmul(rows[:, :9], truth_t))
+    one = np.empty(6)
+    for row in rows:  # the run's case: the last step's data into the truth trace's row
+        assert sensor.convert(row, out=one).tobytes() == np.matmul(row[:9], truth_t).tobytes()
+
+
 def test_the_filter_is_first_order_at_73_hz():
     """A unit step in the reading: 1 − exp(−2π·73 Hz·t) at the physics rate."""
     scene = Scene.build(SceneConfig(preload=0.0017))
@@ -153,6 +176,66 @@ def test_advance_is_mj_step_in_one_call():
         b.step(command)
         assert np.array_equal(sensordata[k], b.data.sensordata), k
     assert np.array_equal(a.data.qpos, b.data.qpos) and np.array_equal(a.data.qvel, b.data.qvel)
+
+
+class _PublicOnly:
+    """A rollout helper with MuJoCo's public wrapper only (no compiled call)."""
+
+    def __init__(self, roller):
+        self.rollout = roller.rollout
+
+
+class _OtherCompiled:
+    """A rollout helper whose compiled call takes other arguments."""
+
+    class _Inner:
+        def rollout(self, *args):
+            raise TypeError("rollout(): incompatible function arguments")
+
+    def __init__(self, roller):
+        self.rollout, self.rollout_ = roller.rollout, self._Inner()
+
+
+def test_the_compiled_rollout_call_and_the_public_wrapper_give_the_same_steps():
+    """`rollout_call` hands the scene MuJoCo's compiled rollout; where it is
+    missing or takes other arguments the public wrapper stands in, with the
+    same states and sensor data, every float."""
+    from asmc.sim.scene import rollout_call
+
+    cfg = SceneConfig(preload=0.0017, obstacles=OBSTACLE_SIZES[:1])
+    scenes = [Scene.build(cfg) for _ in range(3)]
+    compiled = scenes[0]._roll
+    assert getattr(compiled, "__self__", None) is scenes[0]._rollout.rollout_
+    for scene, helper in zip(scenes[1:], (_PublicOnly, _OtherCompiled), strict=True):
+        scene._roll = rollout_call(helper(scene._rollout), *scene._batch, scene._state0)
+        assert getattr(scene._roll, "__self__", None) is None  # the wrapper, not a compiled call
+    command = np.array([0.05, -0.04, 0.03, 0.05, -0.1, 0.1, 0.2])
+    n = 10
+    pos = np.zeros((n, 2, 3))
+    quat = np.tile([1.0, 0.0, 0.0, 0.0], (n, 2, 1))
+    pos[:, 0] = scenes[0].plate_origin + np.linspace(0, 0.001, n)[:, None] * [0, 0, 1]
+    pos[:, 1] = [0.5, 0.1, 0.0]
+    out = []
+    for scene in scenes:
+        sensordata, state = np.empty((n, scene.model.nsensordata)), np.empty((n, scene.state_size))
+        for _ in range(3):
+            scene.advance(command, scene.mocap_controls(pos, quat), sensordata, state)
+        out.append((sensordata, state))
+    for sensordata, state in out[1:]:
+        assert sensordata.tobytes() == out[0][0].tobytes() and state.tobytes() == out[0][1].tobytes()
+
+
+def test_advance_refuses_outputs_mujoco_cannot_write_into():
+    """MuJoCo would write a copy of a non-contiguous output and the caller
+    would read stale rows: `advance` says so instead."""
+    scene = Scene.build(SceneConfig())
+    controls = scene.mocap_controls(np.zeros((10, 1, 3)) + scene.plate_origin, np.tile([1.0, 0, 0, 0], (10, 1, 1)))
+    wide = np.empty((10, 2 * scene.model.nsensordata))
+    with pytest.raises(ValueError, match=r"sensordata.*C-contiguous"):
+        scene.advance(np.zeros(7), controls, wide[:, ::2])
+    with pytest.raises(ValueError, match="state"):
+        transposed = np.empty((scene.state_size, 10)).T
+        scene.advance(np.zeros(7), controls, np.empty((10, scene.model.nsensordata)), transposed)
 
 
 def test_torque_grows_with_the_tilt_of_the_tool_against_the_surface():

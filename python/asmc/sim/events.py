@@ -14,8 +14,9 @@ another convention, ``Rx(α) Ry(β) Rz(γ)``, eq. 4).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -155,6 +156,54 @@ def multiply(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     )
 
 
+def _yaw(yaw: np.ndarray) -> np.ndarray:
+    """Quaternions of turns by `yaw` about z."""
+    zero = np.zeros_like(yaw)
+    return quaternion(zero, zero, yaw)
+
+
+def by_runs(f: Callable[..., Any], *inputs: Any) -> Any:
+    """``f(*inputs)`` computed once for each run of steps whose inputs all
+    hold the previous step's floats (bit for bit, so −0.0 is not 0.0), then
+    repeated for the run's steps: the same floats as step by step for any
+    `f` that works step by step (NumPy's element-wise arithmetic does).
+
+    Each input is an array with a step axis first, or a dict or list of
+    them (nested); so is what `f` returns."""
+    leaves = [leaf for x in inputs for leaf in _leaves(x)]
+    n = len(leaves[0])
+    if n < 2:
+        return f(*inputs)
+    new = np.zeros(n, dtype=bool)
+    new[0] = True
+    for v in leaves:
+        bits = np.ascontiguousarray(v, dtype=float).view(np.int64).reshape(n, -1)
+        for column in bits.T:
+            new[1:] |= column[1:] != column[:-1]
+    if new.all():
+        return f(*inputs)
+    first = np.flatnonzero(new)  # each run's first step
+    lengths = np.diff(first, append=n)
+    held = f(*(_map(lambda v: v.take(first, axis=0), x) for x in inputs))
+    return _map(lambda v: v.repeat(lengths, axis=0), held)
+
+
+def _leaves(x: Any) -> list[np.ndarray]:
+    if isinstance(x, dict):
+        return [leaf for v in x.values() for leaf in _leaves(v)]
+    if isinstance(x, list | tuple):
+        return [leaf for v in x for leaf in _leaves(v)]
+    return [x]
+
+
+def _map(g: Callable[[np.ndarray], np.ndarray], x: Any) -> Any:
+    if isinstance(x, dict):
+        return {k: _map(g, v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return type(x)(_map(g, v) for v in x)
+    return g(x)
+
+
 @dataclass
 class Timeline:
     """The scene's events: plate keyframes and one path per obstacle."""
@@ -200,32 +249,24 @@ class Timeline:
         t = np.asarray(t, dtype=float)
         plate = {k: track(t) for k, track in self._plate.items()}
         obstacles = [{k: track(t) for k, track in path.items()} for path in self._obstacles]
-        values = np.stack([*plate.values(), *(v for o in obstacles for v in o.values())])
-        new = np.ones(len(t), dtype=bool)
-        new[1:] = np.any(values[:, 1:] != values[:, :-1], axis=0)
-        if new.all():
-            return self._poses(plate, obstacles)
-        pos, quat = self._poses(
-            {k: v[new] for k, v in plate.items()}, [{k: v[new] for k, v in o.items()} for o in obstacles]
-        )
-        runs = np.cumsum(new) - 1  # each step's run of equal steps
-        return pos[runs], quat[runs]
+        return by_runs(self._poses, plate, obstacles)
 
     def _poses(self, p: dict[str, np.ndarray], obstacles: list[dict[str, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`poses` from the channels' values at each step."""
+        """:meth:`poses` from the channels' values at each step; each body's
+        pose too is computed once for each run of steps where what it
+        depends on holds (the plate tilts while an obstacle stays put)."""
         origin = self.scene.plate_origin
         base_pos = origin + np.stack([p["x"], p["y"], p["z"]], axis=-1)
-        zero = np.zeros_like(p["x"])
-        base_quat = quaternion(p["roll"], p["pitch"], zero)
+        base_quat = by_runs(lambda roll, pitch: quaternion(roll, pitch, np.zeros_like(roll)), p["roll"], p["pitch"])
         pos = [base_pos]
         quat = [base_quat]
         top = self.scene.config.plate_size[2] / 2
         for o in obstacles:
-            local = np.stack([o["x"], o["y"], np.full_like(zero, top)], axis=-1)
-            here = base_pos + rotate(base_quat, local)
+            local = np.stack([o["x"], o["y"], np.full_like(o["x"], top)], axis=-1)
+            here = by_runs(lambda at, turn, offset: at + rotate(turn, offset), base_pos, base_quat, local)
             present = o["present"][:, None] > 0.5
             pos.append(np.where(present, here, PARKED))
-            quat.append(multiply(base_quat, quaternion(zero, zero, o["yaw"])))
+            quat.append(by_runs(lambda turn, yaw: multiply(turn, _yaw(yaw)), base_quat, o["yaw"]))
         return np.stack(pos, axis=1), np.stack(quat, axis=1)
 
     def controls(self, t0: float, steps: int) -> np.ndarray:

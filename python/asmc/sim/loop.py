@@ -143,6 +143,7 @@ class Delay:
         # newest step at the last row, allocated at the first push.
         self._capacity = lag + hold
         self._window: np.ndarray | None = None
+        self._rows: list[np.ndarray] = []  # the window's rows as views, made once
         self._newest = -1  # index of the newest step pushed
         self._age, self._row = 0, 0  # what `age` and `read` give, set at each push
 
@@ -161,6 +162,7 @@ class Delay:
         n, cap = len(rows), self._capacity
         if self._window is None:
             self._window = np.empty((cap, np.shape(rows)[1]))
+            self._rows = list(self._window)
         if n >= cap:  # the block reaches back further than any read
             self._window[:] = rows[n - cap :]
         else:
@@ -178,7 +180,7 @@ class Delay:
         :meth:`push`)."""
         if self._window is None:
             raise ValueError("Delay.read before any push")
-        return self._window[self._row]
+        return self._rows[self._row]
 
 
 class CommandQueue:

@@ -11,11 +11,13 @@ reads.
 
 Speed: :meth:`Scene.advance` runs the physics steps of one controller tick in
 one call into MuJoCo (``mujoco.rollout``, which returns every step's sensor
-data), so no Python runs per physics step.
+data; its compiled call, :func:`rollout_call`), so no Python runs per physics
+step.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -42,6 +44,43 @@ PARKED = np.array([0.0, 0.0, -2.0])
 # Contact groups: the tool touches the plate and the obstacles; the
 # obstacles never touch the plate (they ride on its base) nor each other.
 _PLATE_BIT, _OBSTACLE_BIT = 1, 2
+
+
+def rollout_call(roller: rollout.Rollout, model: list, data: list, state0: np.ndarray) -> Callable[..., None]:
+    """`roller`'s rollout as one positional call, ``call(model, data,
+    nstep, control_spec, state0, warmstart, control, state, sensordata,
+    chunk_size)``: MuJoCo's rollout with ``skip_checks=True``, one rollout,
+    every array C-contiguous float64 of the size MuJoCo expects (its
+    ``nroll`` axis may be left out).
+
+    It is the compiled call that the public wrapper
+    (:meth:`mujoco.rollout.Rollout.rollout`) makes after its checks, minus
+    the wrapper's keyword handling (0.8 µs a tick). A MuJoCo whose compiled
+    call takes other arguments (a zero-step probe raises TypeError) gets
+    the public wrapper."""
+    inner = getattr(roller, "rollout_", None)
+    if inner is not None:
+        try:
+            inner.rollout(model, data, 0, int(mujoco.mjtState.mjSTATE_CTRL), state0, None, None, None, None, None)
+            return inner.rollout
+        except TypeError:
+            pass
+
+    def public(model, data, nstep, control_spec, state0, warmstart, control, state, sensordata, chunk_size) -> None:
+        roller.rollout(
+            model,
+            data,
+            state0,
+            control[None],
+            control_spec=control_spec,
+            skip_checks=True,
+            nstep=nstep,
+            initial_warmstart=warmstart,
+            state=None if state is None else state[None],
+            sensordata=sensordata[None],
+        )
+
+    return public
 
 
 @dataclass(frozen=True)
@@ -229,6 +268,7 @@ class Scene:
         self.state_q = slice(1, 1 + n)
         self.state_qd = slice(1 + m.nq, 1 + m.nq + n)
         self._rollout = rollout.Rollout(nthread=0)
+        self._roll = rollout_call(self._rollout, [m], [self.data], self._state0)
         self.reset()
 
     def reset(self, q: np.ndarray | None = None) -> None:
@@ -286,21 +326,23 @@ class Scene:
         their first ``dof`` columns are overwritten).
         Every step's sensor data goes to `sensordata` (steps ×
         nsensordata) and, if given, the full physics state after each step
-        to `state` (its joints at :attr:`state_q`, :attr:`state_qd`)."""
-        m, d = self.model, self.data
+        to `state` (its joints at :attr:`state_q`, :attr:`state_qd`); both
+        C-contiguous (MuJoCo writes into them: ValueError otherwise)."""
         if qd_command is not None:
             controls[:, : self.dof] = qd_command
-        mujoco.mj_getState(m, d, self._state0_row, self._spec)
-        self._rollout.rollout(
+        if not (sensordata.flags.c_contiguous and (state is None or state.flags.c_contiguous)):
+            raise ValueError("Scene.advance: `sensordata` and `state` must be C-contiguous (MuJoCo writes into them)")
+        mujoco.mj_getState(self.model, self.data, self._state0_row, self._spec)
+        self._roll(
             *self._batch,
+            len(controls),
+            self._control_spec,
             self._state0,
-            controls[None],
-            control_spec=self._control_spec,
-            skip_checks=True,
-            nstep=controls.shape[0],
-            initial_warmstart=self._warmstart,
-            state=None if state is None else state[None],
-            sensordata=sensordata[None],
+            self._warmstart,
+            controls,
+            state,
+            sensordata,
+            None,
         )
 
     def set_plate_stiffness(self, normal: float, tilt: float) -> None:

@@ -142,7 +142,12 @@ class ForceTorqueSensor:
         library convention, tool axes about the tip, no bias, noise or
         filter) from rows of MuJoCo sensor data, whatever `frame`; written
         to `out` if given."""
-        return np.matmul(sensordata[..., :9], self._truth_t, out=out)
+        rows = sensordata[..., :9]
+        if rows.ndim <= 2 and (out is None or out.flags.c_contiguous):
+            # ndarray.dot: the same BLAS call as matmul for one row or a
+            # matrix (the same float), at a third of matmul's overhead.
+            return rows.dot(self._truth_t, out=out)
+        return np.matmul(rows, self._truth_t, out=out)
 
     def raw(self) -> np.ndarray:
         """The environment's wrench on the tool now, tool axes, about the tip."""
@@ -173,7 +178,7 @@ class ForceTorqueSensor:
                 block = self._blocks[n] = (decay, weights, (1 - decay) * self._bias)
             decay, weights, bias_term = block
             rows = sensordata if sensordata.shape[1] == 9 else sensordata[:, :9]
-            mapped = (weights @ rows) @ self._map_t
+            mapped = weights.dot(rows).dot(self._map_t)  # matmul's BLAS calls, less overhead
             filtered = decay * self.filtered + mapped + bias_term
             self.filtered = filtered if t_end is None else filtered + (weights @ t_end) * self.drift
             return self.filtered
